@@ -63,6 +63,19 @@ class LocalGeometry:
             arr.flags.writeable = False
             object.__setattr__(self, name, arr)
 
+    @classmethod
+    def from_samples(cls, t: np.ndarray, h: np.ndarray, A: np.ndarray) -> "LocalGeometry":
+        """Wrap arrays the geometry has just built (uniform increasing ``t``, finite ``h``,
+        positive ``A``, all of one length) without re-checking them: the checks of the
+        public constructor cost more than the separation field itself on the solve path.
+        The arrays are taken over (made read-only), not copied.
+        """
+        self = object.__new__(cls)
+        for name, arr in (("t", t), ("h", h), ("A", A)):
+            arr.flags.writeable = False
+            object.__setattr__(self, name, arr)
+        return self
+
     # ------------------------------------------------------------ properties
     @property
     def n(self) -> int:

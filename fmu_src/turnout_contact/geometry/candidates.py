@@ -163,5 +163,5 @@ def local_separation(wheel_Y, wheel_Z, wheel_r, rail_Y, rail_Z, yc, zc, gamma,
     lo, hi = _run_around(below[:-1] & below[1:], k_lo)
     lo = max(min(lo, k_lo - 1), 0)
     hi = min(max(hi, k_lo + 1), t.size - 1)
-    return LocalGeometry(t=t[lo:hi + 1], h=h[lo:hi + 1], A=A[lo:hi + 1])
+    return LocalGeometry.from_samples(t[lo:hi + 1].copy(), h[lo:hi + 1].copy(), A[lo:hi + 1].copy())
 
