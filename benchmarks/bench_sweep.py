@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Sweep speed: cases per second in-process and on a two-worker Dask LocalCluster.
+"""Sweep speed: cases per second in-process, on two worker processes and on a two-worker Dask LocalCluster.
 
     python benchmarks/bench_sweep.py                 # 21 x 61 grid, both modes
     python benchmarks/bench_sweep.py --fig13         # the paper's Figure 13 grid (101 x 121, both modes)
@@ -48,6 +48,17 @@ def in_process(spec, profile_top: int):
     return result, dt
 
 
+def on_processes(spec, workers: int):
+    t0 = time.perf_counter()
+    result = run_sweep(spec, out=None, progress=False, scheduler="processes", workers=workers)
+    return result, time.perf_counter() - t0
+
+
+def same_rows(a, b) -> bool:
+    return all(x == y or (x != x and y != y) for ra, rb in zip(a.rows, b.rows) for x, y in
+               zip(ra.values(), rb.values()))
+
+
 def on_local_cluster(spec, workers: int):
     from dask.distributed import Client, LocalCluster
     import logging
@@ -79,11 +90,14 @@ def main() -> int:
           f"{len(spec.chunks())} chunks; {os.cpu_count()} CPUs")
     res, dt = in_process(spec, args.profile)
     print(f"in-process:        {dt:8.2f} s   {n / dt:8.0f} rows/s   ({1e3 * dt / n:.2f} ms per row)")
+    chunk_mod._MODELS.clear()   # forked workers must start cold too
+    res_p, dt_p = on_processes(spec, args.workers)
+    print(f"processes x{args.workers}:     {dt_p:8.2f} s   {n / dt_p:8.0f} rows/s   "
+          f"speed-up {dt / dt_p:.2f}x (start-up included); rows identical: {same_rows(res, res_p)}")
     if args.skip_dask:
         return 0
     res_d, dt_d, startup = on_local_cluster(spec, args.workers)
-    same = all(a == b or (a != a and b != b) for ra, rb in zip(res.rows, res_d.rows) for a, b in
-               zip(ra.values(), rb.values()))
+    same = same_rows(res, res_d)
     print(f"LocalCluster x{args.workers}:  {dt_d:8.2f} s   {n / dt_d:8.0f} rows/s   "
           f"(+ {startup:.2f} s cluster start-up)")
     print(f"speed-up: {dt / dt_d:.2f}x on {args.workers} workers "

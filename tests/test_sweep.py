@@ -154,3 +154,23 @@ def test_cli_sweep_writes_the_table_and_run_record(tmp_path, capsys):
     assert all(r["pad_stiffness_N_per_mm"] == 30000.0 for r in rows)
     assert (tmp_path / "sweep.json").is_file()
     assert "8 rows" in capsys.readouterr().err
+
+
+def test_worker_processes_give_the_in_process_rows(swept, tmp_path):
+    """``--scheduler processes``: two local worker processes, rows identical to the in-process run."""
+    spec, _, result = swept
+    code = main(["sweep", "--s", "5.6,5.8,6.0", "--y", "0,3,8.5,12", "--load", "60000,80000",
+                 "--both-modes", "--s-per-chunk", "1", "--scheduler", "processes", "--workers", "2",
+                 "--out", str(tmp_path), "--no-progress"])
+    assert code == 0
+    assert_rows_equal(read_csv(tmp_path / "sweep.csv"), read_csv(swept[1] / "sweep.csv"))
+    record = json.loads((tmp_path / "sweep.json").read_text())
+    assert record["workers"] == 2
+    assert len(list((tmp_path / "chunks").glob("*.csv"))) == len(spec.chunks())
+
+
+def test_unknown_scheduler_is_a_usage_error(tmp_path, capsys):
+    with pytest.raises(SystemExit) as exc:
+        main(["sweep", "--s", "5.8", "--y", "0", "--scheduler", "threads", "--out", str(tmp_path)])
+    assert exc.value.code == 2
+    assert "'threads'" in capsys.readouterr().err

@@ -15,6 +15,8 @@ def register(sub) -> None:
     p.add_argument("--only", action="append", default=None, metavar="NAME",
                    help="only these figures (fig07, fig09, fig10, fig11_12, fig13, report); repeatable")
     p.add_argument("--no-progress", action="store_true", help="no progress bar for the Figure 13 sweep")
+    p.add_argument("--workers", type=int, default=None, metavar="N",
+                   help="processes for the Figure 13 sweep (default: one per CPU; 1 runs it here)")
     p.set_defaults(run=run)
 
 
@@ -31,8 +33,10 @@ def run(args) -> int:
             raise UsageError(f"--only {bad[0]!r}: unknown figure (known: {', '.join(FIGURE_NAMES)})")
     if args.load <= 0:
         raise UsageError(f"--load {args.load:g}: must be positive")
+    if args.workers is not None and args.workers < 1:
+        raise UsageError(f"--workers {args.workers}: must be at least 1")
     files = make_figures(args.out, quick=args.quick, load_N=args.load, only=only,
-                         progress=not args.no_progress)
+                         progress=not args.no_progress, workers=args.workers)
     for f in files:
         print(f)
     print(f"{len(files)} files in {args.out}", file=sys.stderr)

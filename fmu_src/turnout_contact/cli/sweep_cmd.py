@@ -30,9 +30,11 @@ def register(sub) -> None:
                    help="a model parameter, fixed or swept (repeatable); names listed below")
     p.add_argument("--panel", default="cn60_18", metavar="NAME|FILE", help="panel (default cn60_18)")
     p.add_argument("--wheel-profile", default="lma", metavar="NAME|FILE", help="wheel profile (default lma)")
-    p.add_argument("--scheduler", default=None, metavar="local|tcp://HOST:PORT",
-                   help="run chunks on Dask: 'local' starts a LocalCluster here; default in-process")
-    p.add_argument("--workers", type=int, default=2, metavar="N", help="LocalCluster workers (default 2)")
+    p.add_argument("--scheduler", default=None, metavar="processes|local|tcp://HOST:PORT",
+                   help="where chunks run: default in-process; 'processes' on a pool of worker "
+                        "processes here; 'local' on a Dask LocalCluster here; an address on a Dask cluster")
+    p.add_argument("--workers", type=int, default=None, metavar="N",
+                   help="worker processes for 'processes' and 'local' (default: one per CPU)")
     p.add_argument("--s-per-chunk", type=int, default=None, metavar="N",
                    help="sections per chunk (default: about 250 cases per chunk)")
     p.add_argument("--out", required=True, metavar="DIR", help="output folder")
@@ -54,9 +56,10 @@ def spec_from_args(args):
             params[key] = values
     except GridError as exc:
         raise UsageError(str(exc)) from None
-    if args.scheduler is not None and args.scheduler != "local" and "://" not in args.scheduler:
-        raise UsageError(f"--scheduler {args.scheduler!r}: expected 'local' or an address like tcp://HOST:PORT")
-    if args.workers < 1:
+    if args.scheduler is not None and args.scheduler not in ("processes", "local") and "://" not in args.scheduler:
+        raise UsageError(f"--scheduler {args.scheduler!r}: expected 'processes', 'local' or an address "
+                         "like tcp://HOST:PORT")
+    if args.workers is not None and args.workers < 1:
         raise UsageError(f"--workers {args.workers}: must be at least 1")
     if args.s_per_chunk is not None and args.s_per_chunk < 1:
         raise UsageError(f"--s-per-chunk {args.s_per_chunk}: must be at least 1")

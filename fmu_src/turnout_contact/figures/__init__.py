@@ -21,14 +21,17 @@ FIGURE_NAMES = tuple(FIGURES)
 
 
 def make_figures(out, quick: bool = False, load_N: float = 80e3, only=None, progress: bool = False,
-                 model=None) -> list[Path]:
-    """Draw the figures (all, or the names in ``only``) into ``out``; returns the files written."""
+                 model=None, workers: int | None = None) -> list[Path]:
+    """Draw the figures (all, or the names in ``only``) into ``out``; returns the files written.
+
+    ``workers``: processes for the Figure 13 sweep (default one per CPU; 1 solves it here).
+    """
     import matplotlib  # noqa: F401 - fail here, with a clear ImportError, when it is missing
 
     from .context import FigureContext
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    ctx = FigureContext(load_N=load_N, quick=quick, progress=progress, model=model)
+    ctx = FigureContext(load_N=load_N, quick=quick, progress=progress, model=model, workers=workers)
     files: list[Path] = []
     for name, (module, func) in FIGURES.items():
         if only and name not in only:

@@ -5,9 +5,12 @@ from functools import cached_property
 
 
 class FigureContext:
-    def __init__(self, load_N: float = 80e3, quick: bool = False, progress: bool = False, model=None):
+    def __init__(self, load_N: float = 80e3, quick: bool = False, progress: bool = False, model=None,
+                 workers: int | None = None):
         from ..model import ContactModel
+        from ..sweep.process_runner import default_workers
         self.model = ContactModel() if model is None else model
+        self.workers = default_workers() if workers is None else int(workers)
         self.load_N = float(load_N)
         self.quick = bool(quick)
         self.progress = bool(progress)

@@ -17,7 +17,8 @@ def share_grids(ctx):
     s, y = parse_values(s_text, "s"), parse_values(y_text, "y")
     spec = SweepSpec(s=s, y=y, load=(ctx.load_N,), modes=(True, False),
                      model={"panel": "cn60_18", "wheel": "lma"})
-    rows = run_sweep(spec, out=None, progress=ctx.progress).rows
+    scheduler = "processes" if ctx.workers > 1 else None
+    rows = run_sweep(spec, out=None, progress=ctx.progress, scheduler=scheduler, workers=ctx.workers).rows
     grids = {m: np.full((y.size, s.size), np.nan) for m in (True, False)}
     si = {v: k for k, v in enumerate(s)}
     yi = {v: k for k, v in enumerate(y)}

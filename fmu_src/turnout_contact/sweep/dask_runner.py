@@ -34,7 +34,7 @@ def dask_client(scheduler: str, workers: int = 2):
         finally:
             client.close()
     else:
-        raise ValueError(f"--scheduler {scheduler!r}: expected 'local' or an address like tcp://HOST:PORT")
+        raise ValueError(f"--scheduler {scheduler!r}: expected 'processes', 'local' or an address like tcp://HOST:PORT")
 
 
 def run_on_dask(chunks, client, on_done) -> None:

@@ -5,6 +5,7 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from .process_runner import default_workers, run_on_processes
 from .progress import progress_bar
 from .solve_chunk import solve_chunk
 from .spec import SweepSpec
@@ -28,14 +29,17 @@ class SweepResult:
         return columns_of(self.rows)
 
 
-def run_sweep(spec: SweepSpec, out=None, scheduler: str | None = None, workers: int = 2,
+def run_sweep(spec: SweepSpec, out=None, scheduler: str | None = None, workers: int | None = None,
               progress: bool = True, client=None) -> SweepResult:
     """Solve every case of ``spec``.
 
     ``out``: folder for chunk files and the result table (None: in memory only).
-    ``scheduler``: None in-process, ``local`` (LocalCluster of ``workers``) or
-    ``tcp://HOST:PORT``; or pass a Dask ``client`` directly.
+    ``scheduler``: None in-process; ``processes`` (a pool of ``workers`` processes
+    here); ``local`` (a Dask LocalCluster of ``workers``) or ``tcp://HOST:PORT``; or
+    pass a Dask ``client`` directly. ``workers`` defaults to one per CPU.
     """
+    if workers is None:
+        workers = default_workers()
     t0 = time.perf_counter()
     chunks = spec.chunks()
     store = ChunkStore(Path(out) / "chunks") if out is not None else NoStore()
@@ -55,7 +59,9 @@ def run_sweep(spec: SweepSpec, out=None, scheduler: str | None = None, workers: 
             store.save(chunk.key, rows)
             done[chunk.index] = rows
 
-        if todo and (scheduler or client is not None):
+        if todo and scheduler == "processes" and client is None:
+            run_on_processes(todo, workers, lambda c, rows: (finished(c, rows), bar.update(c.n_rows)))
+        elif todo and (scheduler or client is not None):
             _run_distributed(todo, scheduler, workers, client, bar, finished)
         else:
             for c in todo:
