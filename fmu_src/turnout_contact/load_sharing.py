@@ -209,7 +209,8 @@ def _closure_scale(laws, load_N: float) -> float:
 
 
 def _bracket(residual, x0: float, load_N: float, step: float):
-    """A bracket of the root: closures growing geometrically from the lowest gap."""
+    """A bracket of the root: ``x0`` (nothing touches yet) and closures growing
+    geometrically from ``x0 + step`` (usually already past the root)."""
     lo = x0
     while step < 100.0:
         hi = x0 + step
@@ -251,14 +252,24 @@ def share_load(laws: list[ForceLaw], load_N: float, stock_stiffness_N_per_mm: fl
         p_m, p_f, _, _ = forces(x)
         return p_m + p_f - load_N
 
+    # the root is found on P^(2/3), which is close to linear in the closure for
+    # Hertz-like laws, so Brent's interpolation steps converge in a few evaluations
+    q23 = load_N ** (2.0 / 3.0)
+
+    def residual23(x: float) -> float:
+        p_m, p_f, _, _ = forces(x)
+        return (p_m + p_f) ** (2.0 / 3.0) - q23
+
     if load_N <= 0.0:
         x = 0.0
         _, _, w, d = forces(x)
     else:
+        # the first-touching law alone would carry the load at x0 + scale: the bracket's
+        # first probe is usually already past the root
         scale = _closure_scale(laws, load_N)
         x0 = min(law.candidate.gap_mm for law in laws)
-        x_lo, x_hi = _bracket(residual, x0, load_N, 0.25 * scale)
-        x = brentq(residual, x_lo, x_hi, xtol=max(1e-12 * scale, 1e-300), rtol=4 * np.finfo(float).eps,
+        x_lo, x_hi = _bracket(residual23, x0, load_N, scale)
+        x = brentq(residual23, x_lo, x_hi, xtol=max(1e-12 * scale, 1e-300), rtol=4 * np.finfo(float).eps,
                    maxiter=200)
         if abs(residual(x)) > rel_tol * load_N:
             raise ValueError(f"load sharing did not converge for load_N = {load_N!r}")

@@ -68,13 +68,13 @@ def run_sweep(spec: SweepSpec, out=None, scheduler: str | None = None, workers: 
                 finished(c, solve_chunk(c, progress=bar.update))
     finally:
         bar.close()
-    rows = [r for c in chunks for r in done[c.index]]
-    result = SweepResult(rows=normalised(rows, columns_of(rows)), n_chunks=len(chunks),
+    rows = _assembled([done[c.index] for c in chunks])
+    result = SweepResult(rows=rows, n_chunks=len(chunks),
                          reused_chunks=len(chunks) - len(todo), solved_chunks=len(todo))
     result.seconds = time.perf_counter() - t0
     if out is not None:
         from .metadata import write_run_json
-        result.files = write_tables(Path(out), result.rows)
+        result.files = write_tables(Path(out), result.rows, typed=True)
         sched = scheduler if scheduler else ("client" if client is not None else None)
         result.files.append(Path(out) / f"{TABLE_NAME}.json")
         write_run_json(result.files[-1], spec, result, sched, workers)
@@ -95,11 +95,29 @@ def _run_distributed(todo, scheduler, workers, client, bar, finished):
             run_on_dask(todo, c, on_done)
 
 
-def write_tables(out: Path, rows) -> list[Path]:
-    """The table as CSV, and as Parquet when pyarrow is installed."""
+def _assembled(parts: list[list[dict]]) -> list[dict]:
+    """The chunks' rows in order, all with the same columns.
+
+    Each chunk is typed already (normalised when solved, parsed when reused); only a
+    chunk whose columns differ from the union (all error rows, say) is filled in again.
+    """
+    columns = columns_of(part[0] for part in parts if part)
+    rows: list[dict] = []
+    for part in parts:
+        if part and list(part[0]) != columns:
+            part = normalised(part, columns)
+        rows.extend(part)
+    return rows
+
+
+def write_tables(out: Path, rows, typed: bool = False) -> list[Path]:
+    """The table as CSV, and as Parquet when pyarrow is installed.
+
+    ``typed``: the rows are normalised already, all with the same columns.
+    """
     out.mkdir(parents=True, exist_ok=True)
-    columns = columns_of(rows)
-    files = [write_csv(out / f"{TABLE_NAME}.csv", rows, columns)]
+    columns = list(rows[0]) if typed and rows else columns_of(rows)
+    files = [write_csv(out / f"{TABLE_NAME}.csv", rows, columns, typed=typed)]
     if have_parquet():
-        files.append(write_parquet(out / f"{TABLE_NAME}.parquet", rows, columns))
+        files.append(write_parquet(out / f"{TABLE_NAME}.parquet", rows, columns, typed=typed))
     return files

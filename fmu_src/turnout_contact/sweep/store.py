@@ -21,8 +21,9 @@ class ChunkStore:
         return read_csv(self.path(key))
 
     def save(self, key: str, rows: list[dict]) -> Path:
-        # written atomically, so an interrupted run leaves no half chunk to reuse
-        return write_csv(self.path(key), rows)
+        """Write a chunk's rows, already normalised (written atomically, so an
+        interrupted run leaves no half chunk to reuse)."""
+        return write_csv(self.path(key), rows, typed=True)
 
 
 class NoStore:

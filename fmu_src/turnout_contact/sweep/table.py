@@ -53,16 +53,20 @@ def _text(v) -> str:
 _CASTS = {"str": _text, "bool": bool, "int": int, "float": float}
 
 
-def write_csv(path, rows, columns=None) -> Path:
-    """Write rows atomically (a half-written file never carries the final name)."""
+def write_csv(path, rows, columns=None, typed: bool = False) -> Path:
+    """Write rows atomically (a half-written file never carries the final name).
+
+    ``typed``: the rows are already :func:`normalised` to ``columns`` (skips that pass).
+    """
     path = Path(path)
     columns = columns_of(rows) if columns is None else columns
     tmp = path.with_name(path.name + f".tmp{os.getpid()}")
     with open(tmp, "w", newline="") as fh:
         w = csv.writer(fh)
         w.writerow(columns)
-        for r in normalised(rows, columns):
-            w.writerow([repr(r[c]) if isinstance(r[c], float) else r[c] for c in columns])
+        # normalised rows hold their values in column order; csv writes floats with
+        # str(), which is repr() for floats: the exact number round-trips
+        w.writerows(r.values() for r in (rows if typed else normalised(rows, columns)))
     os.replace(tmp, path)
     return path
 
@@ -95,13 +99,13 @@ def have_parquet() -> bool:
     return True
 
 
-def write_parquet(path, rows, columns=None) -> Path:
+def write_parquet(path, rows, columns=None, typed: bool = False) -> Path:
     import pyarrow as pa
     import pyarrow.parquet as pq
     columns = columns_of(rows) if columns is None else columns
     types = {"str": pa.string(), "bool": pa.bool_(), "int": pa.int64(), "float": pa.float64()}
     schema = pa.schema([(c, types[column_kind(c)]) for c in columns])
-    norm = normalised(rows, columns)
+    norm = rows if typed else normalised(rows, columns)
     table = pa.table({c: [r[c] for r in norm] for c in columns}, schema=schema)
     path = Path(path)
     tmp = path.with_name(path.name + f".tmp{os.getpid()}")
