@@ -53,7 +53,8 @@ from scipy.optimize import brentq
 
 from ..errors import InputError, NoContactError
 from ..validation import check_positive, check_real, check_real_array
-from .hertz import HertzContact, combined_modulus, hertz_shape_factors, longitudinal_factor_taylor
+from .hertz import (HertzContact, combined_modulus, hertz_shape_factors, lateral_factor,
+                    longitudinal_factor_taylor)
 from .local import LocalGeometry
 from .patch import ContactPatch
 
@@ -94,27 +95,25 @@ class AnalynContact:
         self.wells = _find_wells(h, prominence)  # ((lo, hi_exclusive, i_min), ...)
         n, nw = h.size, len(self.wells)
         self._single = nw == 1
-        self._well_of = np.empty(n, dtype=np.intp)
-        indicator = np.zeros((n, nw))
-        for w, (lo, hi, _) in enumerate(self.wells):
-            self._well_of[lo:hi] = w
-            indicator[lo:hi, w] = 1.0
-        # strip sums per well as one matrix product; dt folded in
-        self._W = indicator * self._dt
+        self._well_of = np.repeat(np.arange(nw), [hi - lo for lo, hi, _ in self.wells])
         i_min = np.array([im for _, _, im in self.wells])
-        self._i_min = i_min
         self._hmin = h[i_min]
         self._t_min = t[i_min]
         self._h_rel = h - self._hmin[self._well_of]
         self._A = geom.A
-        self._logA = np.log(geom.A)
-        self._logA0 = np.log(geom.A[i_min])
+        logA = np.log(geom.A)
+        self._logA0 = logA[i_min]
+        self._c = logA - self._logA0[self._well_of]          # log(A(t)/A0), A0 at the well's deepest strip
         self._uniform_A = geom.has_uniform_A
         # strips whose A differs from the deepest strip's by less than a factor e^0.5 use a Taylor
         # expansion of the longitudinal factor (3 strip sums instead of a per-strip table look-up)
-        c = self._logA - self._logA0[self._well_of]
-        self._taylor_A = bool(np.max(np.abs(c)) <= TAYLOR_LOG_A_LIMIT)
-        self._W3 = np.concatenate((self._W, self._W * c[:, None], self._W * (c * c)[:, None]), axis=1)
+        self._taylor_A = not self._uniform_A and bool(np.max(np.abs(self._c)) <= TAYLOR_LOG_A_LIMIT)
+        c = self._c if self._taylor_A else None
+        tables = [_ramp_table(self._h_rel[lo:hi], None if c is None else c[lo:hi], self._dt)
+                  for lo, hi, _ in self.wells]
+        self._ramps = [(hs, cum) for hs, cum, _ in tables]
+        # only the general branch needs the sorted order (kept once per contact law: memory)
+        self._orders = None if self._uniform_A or self._taylor_A else [order for _, _, order in tables]
 
         # Hertz fallback per well, from its local curvatures
         self._hertz = []
@@ -124,7 +123,7 @@ class AnalynContact:
             hz = None
             if B > 0.0:
                 try:
-                    hz = HertzContact(float(geom.A[im]), B, self.E, self.nu)
+                    hz = HertzContact._checked_inputs(float(geom.A[im]), B, self.E, self.nu, self.E_star)
                     kappa[w] = hz.approach_coefficient
                 except InputError:
                     hz = None
@@ -134,53 +133,75 @@ class AnalynContact:
 
     # ------------------------------------------------------------ the model
     def _state(self, delta: np.ndarray, full: bool = False):
-        """Per-well quantities for approaches ``delta`` (1-D). Returns a dict."""
+        """Per-well quantities for approaches ``delta`` (1-D): the force (nd, nw), or with ``full``
+        a dict of what :meth:`patch` needs."""
         d = delta[:, None] - self._hmin                      # (nd, nw) penetration depth
         pos = d > 0.0
-        G = delta[:, None] - self._h                         # (nd, nt) interpenetration
-        np.maximum(G, 0.0, out=G)
-        S = G @ self._W                                      # (nd, nw) its area per well
-        dc = np.maximum(d, _TINY)
+        dc = np.where(pos, d, 1.0)                           # (entries without penetration are masked out)
+        S = self._ramp_sums(d, 1)[0]                         # interpenetration area per well
         # area-equivalent lateral curvature: int (d - B t^2)_+ dt = 4/3 d^1.5 / sqrt(B)
-        logB = 2.0 * (math.log(4.0 / 3.0) + 1.5 * np.log(dc) - np.log(np.maximum(S, _TINY)))
-        logB = np.where(pos, logB, 0.0)
-        eps_x0, eps_y, F0 = hertz_shape_factors(self._logA0 - logB)
-        eps_y = np.where(pos, eps_y, 0.0)
-        ed = eps_y * dc                                      # reduced penetration depth
-        # (one well: broadcasting the column gives the same values as gathering it per strip)
-        g = (ed if self._single else ed[:, self._well_of]) - self._h_rel   # (nd, nt) reduced penetration
-        np.maximum(g, 0.0, out=g)
-        inv_eps_y = 1.0 / np.where(pos, eps_y, 1.0)
-        scale = (0.5 * math.pi * self.E_star) * inv_eps_y
+        inv_root_B = np.maximum(S, _TINY) * 0.75 / (dc * np.sqrt(dc))
+        L0 = self._logA0 + 2.0 * np.log(inv_root_B)         # log of the curvature ratio A0 / B_eq
+        eps_y = np.where(pos, lateral_factor(L0), 1.0)
+        ed = np.maximum(eps_y * d, 0.0)                      # reduced penetration depth
+        scale = (0.5 * math.pi * self.E_star) / eps_y
         if self._uniform_A:
-            force = scale * (F0 * eps_x0) * (g @ self._W)
+            eps_x0, _, F0 = hertz_shape_factors(L0)
+            force = scale * (F0 * eps_x0) * self._ramp_sums(ed, 1)[0]
         elif self._taylor_A:
-            # Q(L0 + c_t) to second order in c_t = log(A(t)/A0): three strip sums in one product
-            Q, Q1, Q2 = longitudinal_factor_taylor(self._logA0 - logB)
-            sums = g @ self._W3
-            nw = self._hmin.size
-            force = scale * (Q * sums[:, :nw] + Q1 * sums[:, nw:2 * nw] + 0.5 * Q2 * sums[:, 2 * nw:])
+            # Q(L0 + c_t) to second order in c_t = log(A(t)/A0): three strip sums
+            Q, Q1, Q2 = longitudinal_factor_taylor(L0)
+            s0, s1, s2 = self._ramp_sums(ed, 3)
+            force = scale * (Q * s0 + Q1 * s1 + 0.5 * Q2 * s2)
         else:
-            eps_x_t, _, F_t = hertz_shape_factors(
-                self._logA - (logB if self._single else logB[:, self._well_of]))
-            force = scale * ((g * eps_x_t * F_t) @ self._W)
+            force = scale * self._contact_sums(ed, L0)
         # Hertz where the reduced patch spans too few strips, blended into ANALYN
         # between min_strips and 2 min_strips so that the force law stays continuous
-        strips = 2.0 * np.sqrt(ed) * np.exp(-0.5 * logB) / self._dt
-        use_hertz = pos & (strips < self.min_strips) & self._has_hertz
-        w_hertz = np.clip(2.0 - strips / self.min_strips, 0.0, 1.0)
-        w_hertz = np.where(pos & self._has_hertz, w_hertz, 0.0)
-        if np.any(w_hertz > 0.0):
+        strips = np.sqrt(ed) * inv_root_B * (2.0 / self._dt)
+        w_hertz = (2.0 - strips / self.min_strips).clip(0.0, 1.0) * self._has_hertz
+        if w_hertz.any():
             force = force + w_hertz * ((dc / self._kappa) ** 1.5 - force)
         force = np.where(pos, force, 0.0)
         if not full:
             return force
-        if self._uniform_A:
-            eps_x_t, F_t = eps_x0[:, self._well_of], F0[:, self._well_of]
-        else:
-            eps_x_t, _, F_t = hertz_shape_factors(self._logA - logB[:, self._well_of])
-        return dict(force=force, g=g, eps_y=eps_y, eps_x_t=eps_x_t, F_t=F_t,
-                    use_hertz=use_hertz, pos=pos, logB=logB)
+        return dict(force=force, pos=pos, eps_y=eps_y, ed=ed, L0=L0,
+                    use_hertz=pos & (strips < self.min_strips) & self._has_hertz)
+
+    def _ramp_sums(self, x: np.ndarray, m: int) -> np.ndarray:
+        """``sum_t (x - h_rel(t))_+ v(t) dt`` over each well for levels ``x`` (nd, nw) above the
+        wells' bottoms and the first m strip weights v of ``_ramp_table``; shape (m, nd, nw).
+
+        With h sorted in the well, the strips below level x are the first k, so each sum is
+        ``x V[k] - HV[k]`` from prefix sums: O(log n) per level instead of a pass over the strips.
+        """
+        parts = []
+        for w, (hs, cum) in enumerate(self._ramps):
+            xw = x[:, w]
+            c = cum[:2 * m].take(hs.searchsorted(xw), axis=1)
+            parts.append(xw * c[0::2] - c[1::2])
+        return parts[0][..., None] if self._single else np.stack(parts, axis=-1)
+
+    def _reduced_penetration(self, ed: np.ndarray) -> np.ndarray:
+        """``g = (eps_y d - h_rel)_+`` per strip, (nd, n_strips), for reduced depths ``ed`` (nd, nw)."""
+        # (one well: broadcasting the column gives the same values as gathering it per strip)
+        g = (ed if self._single else ed[:, self._well_of]) - self._h_rel
+        return np.maximum(g, 0.0, out=g)
+
+    def _contact_sums(self, ed: np.ndarray, L0: np.ndarray) -> np.ndarray:
+        """``sum_t g(t) eps_x(r_t) F(r_t) dt`` over each well, (nd, nw), for reduced depths ``ed`` and
+        ``L0 = log(A0/B_eq)`` (nd, nw): the per-strip factors only on the strips in contact, which in
+        the well's sorted order are the first k at each approach."""
+        nd = ed.shape[0]
+        out = np.empty(ed.shape)
+        for w, ((lo, _, _), (hs, _), order) in enumerate(zip(self.wells, self._ramps, self._orders)):
+            x = ed[:, w]
+            k = hs.searchsorted(x)
+            row = np.repeat(np.arange(nd), k)
+            strip = order[np.arange(row.size) - np.repeat(np.cumsum(k) - k, k)] + lo
+            eps_x, _, F = hertz_shape_factors(self._c[strip] + L0[row, w])
+            g = x[row] - self._h_rel[strip]
+            out[:, w] = np.bincount(row, weights=g * eps_x * F, minlength=nd)
+        return out * self._dt
 
     def force(self, delta):
         """Normal force (N) for normal approach ``delta`` (mm); vectorised over any array shape.
@@ -188,8 +209,7 @@ class AnalynContact:
         Approaches at or below the bottom of every well give 0.
         """
         arr = check_real_array("delta", delta)
-        flat = np.ascontiguousarray(arr, dtype=float).reshape(-1)
-        total = self._state(flat).sum(axis=1)
+        total = self._state(arr.reshape(-1)).sum(axis=1)
         return float(total[0]) if arr.ndim == 0 else total.reshape(arr.shape)
 
     def region_forces(self, delta) -> np.ndarray:
@@ -228,53 +248,58 @@ class AnalynContact:
         ``normal_force_N`` is the blended force of :meth:`force`.
         """
         delta = check_real("delta", delta)
-        st = self._state(np.array([delta]), full=True)
-        t, A, dt = self.geom.t, self._A, self._dt
-        g = st["g"][0]
-        eps_y_t = np.where(st["pos"][0], st["eps_y"][0], 1.0)[self._well_of]
-        a_all = np.sqrt(g / A * st["eps_x_t"][0] / eps_y_t)   # strip half-lengths (0 outside)
-        p0_all = st["F_t"][0] * self.E_star * A * a_all
+        st = {k: v[0] for k, v in self._state(np.array([delta]), full=True).items()}
+        t, dt = self.geom.t, self._dt
+        g = self._reduced_penetration(st["ed"][None])[0]
         ts, aa, pp, ww, regions, methods = [], [], [], [], [], []
         # interpenetration reaching the end of the samples: the equivalent curvature, so the patch, is cut off
         edge = bool(delta > self._h[0] or delta > self._h[-1])
-        for w, (lo, hi, im) in enumerate(self.wells):
-            if not st["pos"][0, w]:
+        for w, (lo, hi, _) in enumerate(self.wells):
+            if not st["pos"][w]:
                 continue
-            if st["use_hertz"][0, w]:
-                self._hertz_region(w, float(st["force"][0, w]), ts, aa, pp, ww, regions, methods)
+            if st["use_hertz"][w]:
+                self._hertz_region(w, float(st["force"][w]), ts, aa, pp, ww, regions, methods)
                 continue
-            in_c = np.zeros(t.size, dtype=bool)
-            in_c[lo:hi] = g[lo:hi] > 0.0
-            for i0, i1 in _runs(in_c):
-                t_lo, t_hi, cut = self._edges(i0, i1, w, st["eps_y"][0, w] * (delta - self._hmin[w]))
+            idx = np.flatnonzero(g[lo:hi] > 0.0) + lo         # strips in contact
+            a, p0 = self._strip_pressure(idx, g[idx], st["L0"][w], st["eps_y"][w])
+            ts.append(t[idx]); aa.append(a); pp.append(p0); ww.append(np.full(idx.size, dt))
+            for i0, i1 in _runs(idx):
+                t_lo, t_hi, cut = self._edges(i0, i1, w, float(st["ed"][w]))
                 edge |= cut
                 regions.append((t_lo, t_hi))
                 methods.append("analyn")
-                ts.append(t[i0:i1]); aa.append(a_all[i0:i1]); pp.append(p0_all[i0:i1])
-                ww.append(np.full(i1 - i0, dt))
         cat = lambda parts: np.concatenate(parts) if parts else np.zeros(0)
-        return ContactPatch(approach_mm=delta, normal_force_N=float(st["force"][0].sum()),
+        return ContactPatch(approach_mm=delta, normal_force_N=float(st["force"].sum()),
                             t_mm=cat(ts), half_length_mm=cat(aa), p0_MPa=cat(pp), strip_width_mm=cat(ww),
                             regions=tuple(regions), methods=tuple(methods), touches_domain_edge=edge)
+
+    def _strip_pressure(self, idx: np.ndarray, g: np.ndarray, L0: float, eps_y: float):
+        """Half-lengths ``a(t)`` and peak pressures ``p0(t)`` of strips ``idx`` of one well with
+        reduced penetrations g, for the well's ``L0 = log(A0/B_eq)`` and ``eps_y``."""
+        A = self._A[idx]
+        eps_x, _, F = hertz_shape_factors(self._c[idx] + L0)  # local ratio A(t)/B_eq
+        a = np.sqrt(g / A * eps_x / eps_y)
+        return a, F * self.E_star * A * a
 
     def _edges(self, i0: int, i1: int, w: int, ed: float):
         """Lateral edges of the strip run ``[i0, i1)`` of well w by linear interpolation of g."""
         t, dt, n = self.geom.t, self._dt, self.geom.n
-        g = ed - (self._h - self._hmin[w])  # reduced penetration, extended past the well
+        h, hmin = self._h, self._hmin[w]
+        g = lambda i: ed - (h[i] - hmin)  # reduced penetration, extended past the well
         cut = False
         # a neighbour still penetrating belongs to the next well (flooded ridge): split midway
         if i0 == 0:
             t_lo, cut = t[0] - 0.5 * dt, True
-        elif g[i0 - 1] > 0.0:
+        elif g(i0 - 1) > 0.0:
             t_lo = t[i0] - 0.5 * dt
         else:
-            t_lo = t[i0] - dt * g[i0] / (g[i0] - g[i0 - 1])
+            t_lo = t[i0] - dt * g(i0) / (g(i0) - g(i0 - 1))
         if i1 == n:
             t_hi, cut = t[-1] + 0.5 * dt, True
-        elif g[i1] > 0.0:
+        elif g(i1) > 0.0:
             t_hi = t[i1 - 1] + 0.5 * dt
         else:
-            t_hi = t[i1 - 1] + dt * g[i1 - 1] / (g[i1 - 1] - g[i1])
+            t_hi = t[i1 - 1] + dt * g(i1 - 1) / (g(i1 - 1) - g(i1))
         return float(t_lo), float(t_hi), cut
 
     def _hertz_region(self, w, N, ts, aa, pp, ww, regions, methods):
@@ -296,10 +321,33 @@ class AnalynContact:
                 f"E={self.E:g}, nu={self.nu:g})")
 
 
-def _runs(mask: np.ndarray):
-    """``(start, stop)`` of each run of True in a 1-D boolean array."""
-    edges = np.flatnonzero(np.diff(np.concatenate(([0], mask.astype(np.int8), [0]))))
-    return list(zip(edges[0::2], edges[1::2]))
+def _ramp_table(h: np.ndarray, c: np.ndarray | None, dt: float):
+    """``(h_sorted, cum, order)`` of one well: its h ascending (``h[order]``) and, in that order,
+    the prefix sums (with a leading 0) of ``v dt`` and ``h v dt`` for the strip weights ``v = 1``
+    (and ``c``, ``c^2`` when c is given), interleaved as rows ``1, h, c, h c, c^2, h c^2``:
+    shape (2 or 6, n + 1)."""
+    order = np.argsort(h, kind="stable")
+    hs = h[order]
+    v = np.full((1 if c is None else 3, h.size), dt)
+    if c is not None:
+        v[1] = c[order] * dt
+        v[2] = v[1] * c[order]
+    cum = np.empty((2 * v.shape[0], h.size + 1))
+    cum[:, 0] = 0.0
+    cum[0::2, 1:] = v
+    cum[1::2, 1:] = v * hs
+    np.cumsum(cum[:, 1:], axis=1, out=cum[:, 1:])
+    return hs, cum, order
+
+
+def _runs(idx: np.ndarray):
+    """``(start, stop)`` of each run of consecutive values in a non-empty increasing index array."""
+    if idx[-1] - idx[0] + 1 == idx.size:  # the usual single run
+        return [(int(idx[0]), int(idx[-1]) + 1)]
+    gaps = np.flatnonzero(np.diff(idx) > 1)
+    starts = idx[np.concatenate(([0], gaps + 1))]
+    stops = idx[np.concatenate((gaps, [idx.size - 1]))] + 1
+    return list(zip(starts.tolist(), stops.tolist()))
 
 
 def _find_wells(h: np.ndarray, min_prominence: float):
@@ -310,11 +358,13 @@ def _find_wells(h: np.ndarray, min_prominence: float):
     well's minimum are dropped, so numerical ripples do not split a contact.
     """
     n = h.size
-    dh = np.diff(h)
-    nz = np.flatnonzero(dh != 0.0)
-    s = np.sign(dh[nz])
-    # split right after the last point of each crest (start of its descent)
-    cuts = (nz[1:][(s[:-1] > 0) & (s[1:] < 0)] + 1).tolist()
+    dh = h[1:] - h[:-1]
+    nz = np.flatnonzero(dh)
+    rising = dh[nz] > 0.0
+    # split right after the last point of each crest (a rise followed by a fall: start of its descent)
+    cuts = (nz[1:][rising[:-1] > rising[1:]] + 1).tolist()
+    if not cuts:  # the usual single well
+        return ((0, n, int(np.argmin(h))),)
     while True:
         bounds = [0] + cuts + [n]
         mins = [float(h[bounds[j]:bounds[j + 1]].min()) for j in range(len(bounds) - 1)]

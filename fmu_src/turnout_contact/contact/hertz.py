@@ -55,8 +55,8 @@ def ellipse_integrals(m1):
 
 def curvature_ratio(m1):
     """``C_min / C_maj`` (>= 1) of the ellipse with ``m1 = (minor/major)^2``."""
-    _, D1, D2 = ellipse_integrals(m1)
-    return D2 / (m1 * D1)
+    # D2 / (m1 D1) with the common factor m1/3 cancelled: K is not needed
+    return elliprd(0.0, 1.0, m1) / elliprd(0.0, m1, 1.0)
 
 
 def solve_aspect(ratio: float) -> float:
@@ -66,10 +66,24 @@ def solve_aspect(ratio: float) -> float:
     if ratio - 1.0 < 1e-13:
         return 1.0
     target = math.log(ratio)
-    # log(ratio) is smooth and monotone in log(m1): a safe bracketed root
-    f = lambda s: math.log(float(curvature_ratio(math.exp(s)))) - target
-    s = brentq(f, math.log(_M1_MIN), 0.0, xtol=1e-15, rtol=1e-15, maxiter=200)
-    return math.exp(s)
+    # log(ratio) is smooth and monotone in log(m1)
+    f = lambda s: math.log(curvature_ratio(math.exp(s))) - target
+    if target >= _LOG_RHO[0]:  # beyond the factor table: a bracketed root
+        return math.exp(brentq(f, math.log(_M1_MIN), _LOG_M1[0], xtol=1e-15, rtol=1e-15, maxiter=200))
+    # seeded from the table (linear in its cell, ~1e-6 off), secant steps converge in 2-3 evaluations
+    j = int(np.searchsorted(_TABLE_L, -target))  # its first half is -_LOG_RHO, increasing
+    slope = (_LOG_M1[j] - _LOG_M1[j - 1]) / (_LOG_RHO[j] - _LOG_RHO[j - 1])
+    s0 = _LOG_M1[j - 1] + slope * (target - _LOG_RHO[j - 1])
+    f0 = f(s0)
+    s1 = min(s0 - slope * f0, 0.0)
+    for _ in range(8):
+        f1 = f(s1)
+        if f1 == f0:
+            break
+        s0, f0, s1 = s1, f1, min(s1 - f1 * (s1 - s0) / (f1 - f0), 0.0)
+        if abs(s1 - s0) <= 1e-15 * max(1.0, abs(s1)):
+            break
+    return math.exp(s1)
 
 
 class HertzContact:
@@ -83,15 +97,23 @@ class HertzContact:
     """
 
     def __init__(self, A: float, B: float, E: float = 206000.0, nu: float = 0.3):
-        self.A = check_positive("A", A)
-        self.B = check_positive("B", B)
+        self._setup(check_positive("A", A), check_positive("B", B), float(E), float(nu), combined_modulus(E, nu))
+
+    @classmethod
+    def _checked_inputs(cls, A: float, B: float, E: float, nu: float, E_star: float) -> "HertzContact":
+        """For callers whose curvatures (> 0) and material (with its ``E_star``) are already
+        validated, as ANALYN's per-well fallback: the checks would cost as much as the set-up."""
+        self = object.__new__(cls)
+        self._setup(A, B, E, nu, E_star)
+        return self
+
+    def _setup(self, A: float, B: float, E: float, nu: float, E_star: float) -> None:
+        self.A, self.B = A, B
         ratio = max(self.A, self.B) / min(self.A, self.B)
         if ratio > MAX_CURVATURE_RATIO:
             raise InputError("A/B", self.A / self.B, "curvature ratio too extreme for an elliptic contact",
                              f"[{1 / MAX_CURVATURE_RATIO:g}, {MAX_CURVATURE_RATIO:g}]")
-        self.E = float(E)
-        self.nu = float(nu)
-        self.E_star = combined_modulus(E, nu)
+        self.E, self.nu, self.E_star = E, nu, E_star
         #: True when the major axis lies along the rolling direction (A <= B)
         self.major_along_x = self.A <= self.B
         self.m1 = solve_aspect(ratio)
@@ -176,15 +198,18 @@ def _factors_from_m1(m1, x_is_major: bool):
     return np.array([eps_minor, eps_major, 1.0 / D2])
 
 
-def _build_factor_table(n: int = 6001):
-    s = np.linspace(math.log(1e-14), 0.0, n)  # log(m1): major/minor up to 1e7
-    m1 = np.exp(s)
-    log_rho = np.log(curvature_ratio(m1))
-    log_rho[-1] = 0.0
+#: the table's grid of log(m1) (major/minor up to 1e7) and log(C_min/C_maj) on it (decreasing)
+_LOG_M1 = np.linspace(math.log(1e-14), 0.0, 6001)
+_LOG_RHO = np.log(curvature_ratio(np.exp(_LOG_M1)))
+_LOG_RHO[-1] = 0.0
+
+
+def _build_factor_table():
+    m1 = np.exp(_LOG_M1)
     major = _factors_from_m1(m1, True)   # x along major: A < B, log(A/B) = -log_rho
     minor = _factors_from_m1(m1, False)  # x along minor: A > B, log(A/B) = +log_rho
     # increasing abscissa: A<B branch from large log_rho down to 0, then A>B branch
-    L = np.concatenate((-log_rho, log_rho[::-1][1:]))
+    L = np.concatenate((-_LOG_RHO, _LOG_RHO[::-1][1:]))
     tab = np.concatenate((major, minor[:, ::-1][:, 1:]), axis=1)
     return L, tab
 
@@ -204,6 +229,11 @@ def hertz_shape_factors(log_ratio):
     L = np.asarray(log_ratio, dtype=float)
     return (np.interp(L, _TABLE_L, _TABLE[0]), np.interp(L, _TABLE_L, _TABLE[1]),
             np.interp(L, _TABLE_L, _TABLE[2]))
+
+
+def lateral_factor(log_ratio):
+    """``eps_y`` of :func:`hertz_shape_factors` alone: one table look-up instead of three."""
+    return np.interp(log_ratio, _TABLE_L, _TABLE[1])
 
 
 # the longitudinal factor Q = F_x eps_x of a strip (its force is pi/2 E* Q g / eps_y)

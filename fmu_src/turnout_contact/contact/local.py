@@ -90,7 +90,7 @@ class LocalGeometry:
     @property
     def has_uniform_A(self) -> bool:
         """True when the longitudinal curvature is the same on every strip."""
-        return bool(np.all(self.A == self.A[0]))
+        return bool((self.A == self.A[0]).all())
 
     # ---------------------------------------------------------- constructors
     @classmethod
@@ -123,5 +123,20 @@ class LocalGeometry:
         lo = max(0, i - half)
         hi = min(self.n, lo + 2 * half + 1)
         lo = max(0, hi - (2 * half + 1))
-        tt = self.t[lo:hi] - self.t[i]
-        return float(np.polyfit(tt, self.h[lo:hi], 2)[0])
+        return _quadratic_coefficient((self.t[lo:hi] - self.t[i]).tolist(), (self.h[lo:hi] - self.h[i]).tolist())
+
+
+def _quadratic_coefficient(x: list, y: list) -> float:
+    """Coefficient of x^2 in the least-squares quadratic through the points (x, y), at least 3.
+
+    It is the projection of y on the part q of x^2 orthogonal to 1 and x (closed form on a
+    handful of floats: a general fit costs far more than the fallback it serves).
+    """
+    m = len(x)
+    mean = sum(x) / m
+    u = [v - mean for v in x]
+    u2 = [v * v for v in u]
+    s2 = sum(u2)
+    mean2, c = s2 / m, sum(a * b for a, b in zip(u2, u)) / s2
+    q = [a - mean2 - c * b for a, b in zip(u2, u)]
+    return sum(a * b for a, b in zip(q, y)) / sum(a * a for a in q)

@@ -46,8 +46,9 @@ class ContactPatch:
             arr = np.array(getattr(self, name), dtype=float).ravel()
             arr.flags.writeable = False
             object.__setattr__(self, name, arr)
-        order = np.argsort(self.t_mm, kind="stable")
-        if np.any(order != np.arange(order.size)):
+        t = self.t_mm
+        if (t[1:] < t[:-1]).any():  # (a stable sort leaves sorted strips as they are)
+            order = np.argsort(t, kind="stable")
             for name in ("t_mm", "half_length_mm", "p0_MPa", "strip_width_mm"):
                 arr = getattr(self, name)[order]
                 arr.flags.writeable = False
