@@ -24,10 +24,10 @@ import numpy as np
 from ..errors import InputError, NoContactError
 from ..validation import check_real, check_real_array
 from ..wheelset import Track, Wheelset, gauge_face_y
-from .candidates import (CandidatePoint, CandidateSettings, _run_around, local_minima,
+from .candidates import (CandidatePoint, CandidateSettings, _true_run, local_minima,
                          local_separation)
 from .equilibrium import _refine_one, solve_roll
-from .rail_grid import ABSENT_LIMIT, RailGridSpec
+from .rail_grid import ABSENT_LIMIT, RailCells, RailGridSpec
 from .trace_line import WheelSamples
 
 __all__ = ["RigidGeometry", "RigidContact", "CandidatePoint", "CandidateSettings", "rigid_contact"]
@@ -82,7 +82,9 @@ class _Section:
     switch: object
     stock_z: np.ndarray
     switch_z: np.ndarray
-    envelope_z: np.ndarray
+    stock_cells: RailCells
+    switch_cells: RailCells
+    envelope_cells: RailCells   # upper envelope of stock and switch rail
     right_offset: float   # track Y of the panel-side rail frame origin
     left_offset: float    # track Y' (mirrored) of the opposite rail frame origin
 
@@ -123,7 +125,8 @@ class RigidGeometry:
         run_edge = float(self.panel.running_edge_y(s_m, gh))
         half = 0.5 * self.track.gauge_mm
         return _Section(stock=stock, switch=switch, stock_z=stock_z, switch_z=switch_z,
-                        envelope_z=np.minimum(stock_z, switch_z),
+                        stock_cells=RailCells(stock_z), switch_cells=RailCells(switch_z),
+                        envelope_cells=RailCells(np.minimum(stock_z, switch_z)),
                         right_offset=half - run_edge,
                         left_offset=half - gauge_face_y(stock, gh))
 
@@ -156,13 +159,17 @@ class RigidGeometry:
 
     def _solve_chunk(self, s_arr, y_arr, psi_mrad):
         secs = [self.section(s) for s in s_arr]
-        env = np.stack([sec.envelope_z for sec in secs])
-        stock = np.stack([sec.stock_z for sec in secs])
+        # each distinct section once in the rail stacks: small tables stay in cache
+        distinct = list({id(sec): sec for sec in secs}.values())
+        row_of = {id(sec): n for n, sec in enumerate(distinct)}
+        rail_rows = np.array([row_of[id(sec)] for sec in secs])
+        env = RailCells.stack([sec.envelope_cells for sec in distinct])
+        stock = RailCells.stack([sec.stock_cells for sec in distinct])
         r_off = np.array([sec.right_offset for sec in secs])
         l_off = np.array([sec.left_offset for sec in secs])
         psi = 1e-3 * psi_mrad
         eq = solve_roll(self.right_wheel, self.left_wheel, self.grid, env, r_off, stock, l_off,
-                        y_arr, psi)
+                        rail_rows, y_arr, psi)
         results = []
         for b, sec in enumerate(secs):
             results.append(self._case(b, sec, float(s_arr[b]), float(y_arr[b]), float(psi_mrad[b]), eq))
@@ -174,32 +181,33 @@ class RigidGeometry:
             raise NoContactError(
                 f"no rigid equilibrium at s = {s_m:g} m, y = {y_mm:g} mm, yaw = {yaw_mrad:g} mrad "
                 f"(roll iteration left a residual of {eq.residual[b]:.3g} mm)")
-        R, L = eq.right, eq.left
-        Zr = R.Z[b] + drop
-        Zl = L.Z[b] + drop
+        RX, RY, RZ = eq.right[b]
+        LX, LY, LZ = eq.left[b]
+        Zr = RZ + drop
+        Zl = LZ + drop
         grid = self.grid
-        z_stock, z_switch = grid.interpolate_each((sec.stock_z, sec.switch_z), R.Y[b] - sec.right_offset)
+        z_stock, z_switch = grid.interpolate_each((sec.stock_cells, sec.switch_cells), RY - sec.right_offset)
         g_stock = z_stock - Zr
         g_switch = z_switch - Zr
-        g_left = grid.interpolate(sec.stock_z, L.Y[b] - sec.left_offset) - Zl
-        self._check_on_rail(g_stock, g_switch, self.right_wheel, "panel-side", s_m, y_mm, R.Y[b])
-        self._check_on_rail(g_left, None, self.left_wheel, "opposite", s_m, y_mm, L.Y[b])
+        g_left = grid.interpolate(sec.stock_cells, LY - sec.left_offset) - Zl
+        self._check_on_rail(g_stock, g_switch, self.right_wheel, "panel-side", s_m, y_mm, RY)
+        self._check_on_rail(g_left, None, self.left_wheel, "opposite", s_m, y_mm, LY)
         g_st = _refined_min(g_stock)
         g_sw = _refined_min(g_switch) if sec.switch is not None else float("inf")
         # the primary gap is zero by construction; remove the residual of the iteration
         base = min(g_st, g_sw)
         g_st, g_sw = g_st - base, g_sw - base
         # axle direction x-component; the mirrored opposite side sees the opposite yaw
-        lx = -np.cos(eq.roll[b]) * np.sin(1e-3 * yaw_mrad)
+        lx = -math.cos(eq.roll[b]) * math.sin(1e-3 * yaw_mrad)
         cands = []
         cands += self._candidates("stock", g_stock - base, sec.stock, sec.stock_z, sec.right_offset,
-                                  R.X[b], R.Y[b], Zr, self.right_wheel, lx)
+                                  RX, RY, Zr, self.right_wheel, lx)
         if sec.switch is not None:
             cands += self._candidates("switch", g_switch - base, sec.switch, sec.switch_z,
-                                      sec.right_offset, R.X[b], R.Y[b], Zr, self.right_wheel, lx)
+                                      sec.right_offset, RX, RY, Zr, self.right_wheel, lx)
         base_l = _refined_min(g_left)
         opp = self._candidates("opposite", g_left - base_l, sec.stock, sec.stock_z, sec.left_offset,
-                               L.X[b], L.Y[b], Zl, self.left_wheel, -lx)
+                               LX, LY, Zl, self.left_wheel, -lx)
         cands.sort(key=lambda c: c.gap_mm)
         opp.sort(key=lambda c: c.gap_mm)
         return RigidContact(s_m=s_m, y_mm=y_mm, yaw_mrad=yaw_mrad, roll_rad=float(eq.roll[b]),
@@ -230,14 +238,14 @@ class RigidGeometry:
         st = self.settings
         out = []
         grid_y = self._grid_y
-        minima = local_minima(g, st.prominence_mm)
-        for k, lo, hi in minima:
-            if g[k] > st.max_gap_mm:
+        # vertical gaps exceed normal ones, so twice the separation cap keeps all of it
+        basin_rise = 2.0 * st.separation_cap_mm + 0.5
+        for k, lo, hi in local_minima(g, st.prominence_mm):
+            g_k = g[k]
+            if g_k > st.max_gap_mm:
                 continue
             # the separation field only matters where it is below its cap: trim the basin
-            # there (vertical gaps exceed normal ones, so twice the cap keeps all of it)
-            near = g[lo:hi + 1] - g[k] <= 2.0 * st.separation_cap_mm + 0.5
-            run_lo, run_hi = _run_around(near[:-1] & near[1:], k - lo)
+            run_lo, run_hi = _true_run(g[lo:hi + 1] - g_k <= basin_rise, k - lo)
             lo, hi = lo + run_lo, lo + run_hi
             u, gval = _refine_one(g, k)
             yw = _interp_index(wheel.y, k, u)
@@ -245,24 +253,22 @@ class RigidGeometry:
             xt = _interp_index(X, k, u)
             y_rail = yt - offset
             z_rail = float(rail.height(y_rail))
-            if not np.isfinite(z_rail):
+            if not math.isfinite(z_rail):
                 # a corner at the very end of the rail: take the nearest sample
                 y_rail = float(np.clip(y_rail, *rail.domain))
                 z_rail = float(rail.height(y_rail))
             gamma = _common_tangent_angle(rail, y_rail, Y, Z, k)
-            # rail curve in the track frame over the candidate's basin
-            y_lo, y_hi = Y[lo] - offset, Y[hi] - offset
-            # grid_y is increasing: the window [y_lo - 1, y_hi + 1] is one index range
-            a = int(np.searchsorted(grid_y, y_lo - 1.0, side="left"))
-            b = int(np.searchsorted(grid_y, y_hi + 1.0, side="right"))
+            # rail curve in the track frame over the candidate's basin; grid_y is
+            # increasing: the window [y_lo - 1, y_hi + 1] is one index range
+            a = int(grid_y.searchsorted(Y[lo] - offset - 1.0, side="left"))
+            b = int(grid_y.searchsorted(Y[hi] - offset + 1.0, side="right"))
             zs = rail_z[a:b]
-            sel = zs < ABSENT_LIMIT
             ys = grid_y[a:b]
+            sel = zs < ABSENT_LIMIT
             if not sel.all():
                 ys, zs = ys[sel], zs[sel]
-            local = local_separation(
-                Y[lo:hi + 1], Z[lo:hi + 1], wheel.radius_mm + wheel.z[lo:hi + 1],
-                ys + offset, zs, yt, z_rail, gamma, st)
+            local = local_separation(Y[lo:hi + 1], Z[lo:hi + 1], wheel.r[lo:hi + 1],
+                                     ys + offset, zs, yt, z_rail, gamma, st)
             r_roll = float(wheel.radius_mm + wheel.profile.height(yw))
             out.append(CandidatePoint(
                 rail=rail_name, gap_mm=max(gval, 0.0), y_track_mm=yt, z_track_mm=z_rail,
@@ -281,17 +287,18 @@ def _common_tangent_angle(rail, y_rail: float, Y, Z, k: int, probe_mm: float = 0
     across the point decides. Rail angles are ``atan(-dz/dy)`` in its own frame,
     wheel angles from its points in the track frame (same lateral axis).
     """
-    # the three rail slopes in one spline evaluation
-    d = rail.slope(np.array([y_rail - probe_mm, y_rail + probe_mm, y_rail]))
-    rl, rr, r_mid = (math.atan(-v) if math.isfinite(v) else math.nan for v in d.tolist())
-    j = int(np.clip(k, 2, Y.size - 3))
-    step = max(1, int(round(probe_mm / max(abs(Y[j + 1] - Y[j]), 1e-9))))
+    j = min(max(k, 2), Y.size - 3)
+    y_j, z_j = float(Y[j]), float(Z[j])
+    step = max(1, int(round(probe_mm / max(abs(float(Y[j + 1]) - y_j), 1e-9))))
     jl, jr = max(j - step, 0), min(j + step, Y.size - 1)
-    wl = float(np.arctan2(-(Z[j] - Z[jl]), Y[j] - Y[jl]))
-    wr = float(np.arctan2(-(Z[jr] - Z[j]), Y[jr] - Y[j]))
-    w_mid = float(np.arctan2(-(Z[j + 1] - Z[j - 1]), Y[j + 1] - Y[j - 1]))
-    if not (np.isfinite(rl) and np.isfinite(rr) and np.isfinite(r_mid)):
+    w_mid = math.atan2(-(float(Z[j + 1]) - float(Z[j - 1])), float(Y[j + 1]) - float(Y[j - 1]))
+    # the three rail slopes in one spline evaluation
+    d = rail.slope(np.array([y_rail - probe_mm, y_rail + probe_mm, y_rail])).tolist()
+    if not all(map(math.isfinite, d)):
         return w_mid
+    rl, rr, r_mid = (math.atan(-v) for v in d)
+    wl = math.atan2(-(z_j - float(Z[jl])), y_j - float(Y[jl]))
+    wr = math.atan2(-(float(Z[jr]) - z_j), float(Y[jr]) - y_j)
     if abs(rr - rl) <= abs(wr - wl):
         return r_mid
     return w_mid

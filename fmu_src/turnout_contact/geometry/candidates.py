@@ -9,6 +9,7 @@ normal contact model.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -57,12 +58,18 @@ def local_minima(g: np.ndarray, prominence: float) -> list[tuple[int, int, int]]
     ``prominence`` above the higher of the two. Absent-rail points never count.
     """
     present = g < ABSENT_LIMIT
-    if not present.any():
-        return []
     gp = np.where(present, g, np.inf)
-    left = np.concatenate(([np.inf], gp[:-1]))
-    right = np.concatenate((gp[1:], [np.inf]))
-    idx = np.flatnonzero(present & (gp < left) & (gp <= right))
+    n = gp.size
+    # down[i]: gp falls from i to i + 1; a minimum is entered falling and left not
+    # falling (gp has no NaN, so "not falling" is gp[i] <= gp[i + 1])
+    down = gp[1:] < gp[:-1]
+    is_min = np.empty(n, dtype=bool)
+    is_min[0] = present[0] and not down[0]
+    is_min[1:-1] = down[:-1] > down[1:]
+    is_min[-1] = down[-1]
+    idx = np.flatnonzero(is_min).tolist()
+    if not idx:
+        return []
     kept: list[int] = []
     for j in idx:
         if kept:
@@ -70,29 +77,29 @@ def local_minima(g: np.ndarray, prominence: float) -> list[tuple[int, int, int]]
             barrier = gp[k:j + 1].max()
             if barrier - max(gp[k], gp[j]) < prominence:
                 if gp[j] < gp[k]:
-                    kept[-1] = int(j)
+                    kept[-1] = j
                 continue
-        kept.append(int(j))
+        kept.append(j)
+    absent = np.flatnonzero(~present)
+    # the basin stops where the rail ends: the nearest absent points either side
+    cut = np.searchsorted(absent, kept).tolist()
+    absent = absent.tolist()
     out = []
-    for n, k in enumerate(kept):
-        lo = 0 if n == 0 else int(kept[n - 1] + np.argmax(gp[kept[n - 1]:k + 1]))
-        hi = g.size - 1 if n == len(kept) - 1 else int(k + np.argmax(gp[k:kept[n + 1] + 1]))
-        # the basin stops where the rail ends
-        seg = present[lo:hi + 1]
-        rel = k - lo
-        left_absent = np.flatnonzero(~seg[:rel])
-        right_absent = np.flatnonzero(~seg[rel:])
-        if left_absent.size:
-            lo = lo + int(left_absent[-1]) + 1
-        if right_absent.size:
-            hi = k + int(right_absent[0]) - 1
+    for n_k, k in enumerate(kept):
+        lo = 0 if n_k == 0 else int(kept[n_k - 1] + np.argmax(gp[kept[n_k - 1]:k + 1]))
+        hi = n - 1 if n_k == len(kept) - 1 else int(k + np.argmax(gp[k:kept[n_k + 1] + 1]))
+        c = cut[n_k]
+        if c > 0:
+            lo = max(lo, absent[c - 1] + 1)
+        if c < len(absent):
+            hi = min(hi, absent[c] - 1)
         out.append((k, lo, hi))
     return out
 
 
 def _monotone_run(t: np.ndarray, i0: int) -> tuple[int, int]:
     """Largest index range around ``i0`` over which ``t`` increases strictly."""
-    return _run_around(np.diff(t) > 0, i0)
+    return _run_around(t[1:] > t[:-1], i0)
 
 
 def _run_around(step_ok: np.ndarray, i0: int) -> tuple[int, int]:
@@ -100,10 +107,22 @@ def _run_around(step_ok: np.ndarray, i0: int) -> tuple[int, int]:
 
     ``step_ok[k]`` tells whether points ``k`` and ``k + 1`` belong together.
     """
-    breaks_left = np.flatnonzero(~step_ok[:i0])
-    breaks_right = np.flatnonzero(~step_ok[i0:])
-    lo = int(breaks_left[-1]) + 1 if breaks_left.size else 0
-    hi = i0 + int(breaks_right[0]) if breaks_right.size else step_ok.size
+    breaks = np.flatnonzero(~step_ok)
+    j = int(np.searchsorted(breaks, i0))
+    lo = int(breaks[j - 1]) + 1 if j > 0 else 0
+    hi = int(breaks[j]) if j < breaks.size else step_ok.size
+    return lo, hi
+
+
+def _true_run(mask: np.ndarray, i0: int) -> tuple[int, int]:
+    """Index range ``[lo, hi]`` around ``i0`` (where ``mask`` holds) over which ``mask`` holds.
+
+    The same as ``_run_around(mask[:-1] & mask[1:], i0)``.
+    """
+    gaps = np.flatnonzero(~mask)
+    j = int(np.searchsorted(gaps, i0))
+    lo = int(gaps[j - 1]) + 1 if j > 0 else 0
+    hi = int(gaps[j]) - 1 if j < gaps.size else mask.size - 1
     return lo, hi
 
 
@@ -128,40 +147,43 @@ def local_separation(wheel_Y, wheel_Z, wheel_r, rail_Y, rail_Z, yc, zc, gamma,
     curvature ``A = cos(theta) / (2 r)`` (theta: the wheel surface inclination
     there; the rail is straight along the track).
     """
-    c, s = np.cos(gamma), np.sin(gamma)
+    c, s = math.cos(gamma), math.sin(gamma)
     # tangent e_t = (cos g, -sin g) toward +Y, normal e_n = (sin g, cos g) into the rail
-    dyw, dzw = wheel_Y - yc, wheel_Z - zc
-    tw = dyw * c - dzw * s
-    nw = dyw * s + dzw * c
-    dyr, dzr = rail_Y - yc, rail_Z - zc
-    tr = dyr * c - dzr * s
-    nr = dyr * s + dzr * c
-    iw = int(np.argmin(np.abs(tw)))
-    ir = int(np.argmin(np.abs(tr)))
-    wl, wh = _monotone_run(tw, iw)
-    rl, rh = _monotone_run(tr, ir)
-    t_lo = max(tw[wl], tr[rl], -settings.half_range_mm)
-    t_hi = min(tw[wh], tr[rh], settings.half_range_mm)
+    tw, nw, wl, wh = _tangent_frame(wheel_Y, wheel_Z, yc, zc, c, s)
+    tr, nr, _, _ = _tangent_frame(rail_Y, rail_Z, yc, zc, c, s)
+    half = settings.half_range_mm
+    t_lo = max(tw[0], tr[0], -half)
+    t_hi = min(tw[-1], tr[-1], half)
     dt = settings.strip_width_mm
-    k_lo = int(np.floor(-t_lo / dt))
-    k_hi = int(np.floor(t_hi / dt))
-    k_lo, k_hi = max(k_lo, 1), max(k_hi, 1)
+    k_lo = max(math.floor(-t_lo / dt), 1)
+    k_hi = max(math.floor(t_hi / dt), 1)
     t = dt * np.arange(-k_lo, k_hi + 1)
-    h = np.interp(t, tr[rl:rh + 1], nr[rl:rh + 1]) - np.interp(t, tw[wl:wh + 1], nw[wl:wh + 1])
-    # inclination of the wheel surface along the strips, for the longitudinal curvature
-    dY = _unit_gradient(wheel_Y[wl:wh + 1])
-    dZ = _unit_gradient(wheel_Z[wl:wh + 1])
-    theta = np.arctan2(-dZ, dY)
-    r = np.interp(t, tw[wl:wh + 1], wheel_r[wl:wh + 1])
-    A = 0.5 * np.abs(np.cos(np.interp(t, tw[wl:wh + 1], theta))) / r
-    A = np.maximum(A, 1e-9)
+    h = np.interp(t, tr, nr)
+    h -= np.interp(t, tw, nw)
     # discretisation can leave the sampled minimum a hair off zero at t = 0
-    h = h - h[k_lo]
-    h = np.maximum(h, 0.0)
+    h -= h[k_lo]
+    np.maximum(h, 0.0, out=h)
     # keep the contiguous part around t = 0 below the separation cap (at least 3 strips)
-    below = h <= settings.separation_cap_mm
-    lo, hi = _run_around(below[:-1] & below[1:], k_lo)
+    lo, hi = _true_run(h <= settings.separation_cap_mm, k_lo)
     lo = max(min(lo, k_lo - 1), 0)
     hi = min(max(hi, k_lo + 1), t.size - 1)
-    return LocalGeometry.from_samples(t[lo:hi + 1].copy(), h[lo:hi + 1].copy(), A[lo:hi + 1].copy())
+    t = dt * np.arange(lo - k_lo, hi - k_lo + 1)
+    # inclination of the wheel surface along the strips, for the longitudinal curvature
+    theta = np.arctan2(-_unit_gradient(wheel_Z[wl:wh + 1]), _unit_gradient(wheel_Y[wl:wh + 1]))
+    A = np.interp(t, tw, theta)
+    np.cos(A, out=A)
+    np.abs(A, out=A)
+    A *= 0.5
+    A /= np.interp(t, tw, wheel_r[wl:wh + 1])
+    np.maximum(A, 1e-9, out=A)
+    return LocalGeometry.from_samples(t, h[lo:hi + 1].copy(), A)
 
+
+def _tangent_frame(Y, Z, yc, zc, c, s):
+    """Tangent and normal coordinates of a curve over its run monotone in ``t`` around
+    the point nearest ``t = 0``: ``(t, n, lo, hi)`` with the run ``[lo, hi]``."""
+    dy, dz = Y - yc, Z - zc
+    t = dy * c - dz * s
+    lo, hi = _monotone_run(t, int(np.argmin(np.abs(t))))
+    dy, dz = dy[lo:hi + 1], dz[lo:hi + 1]
+    return t[lo:hi + 1], dy * s + dz * c, lo, hi

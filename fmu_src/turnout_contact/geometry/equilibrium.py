@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .rail_grid import ABSENT_LIMIT, RailGridSpec
+from .rail_grid import ABSENT_LIMIT, RailCells, RailGridSpec
 from .trace_line import WheelSamples, trace_points
 
 
@@ -25,9 +25,7 @@ class SideGap:
     X: np.ndarray      # (B, m) trace-line points, track frame
     Y: np.ndarray
     Z: np.ndarray
-    g: np.ndarray      # (B, m) vertical distance rail - wheel (mm)
-    i_min: np.ndarray  # (B,) index of the discrete minimum
-    g_min: np.ndarray  # (B,) sub-grid minimum distance (mm)
+    g_min: np.ndarray  # (B,) sub-grid minimum distance rail - wheel (mm)
 
 
 _FIVE = np.arange(-2, 3)
@@ -105,47 +103,60 @@ def _refine_one(row: np.ndarray, i: int) -> tuple[float, float]:
     return u, val
 
 
-def side_gap(wheel: WheelSamples, grid: RailGridSpec, rail_z: np.ndarray, rail_offset: np.ndarray,
-             yc: np.ndarray, phi: np.ndarray, psi: np.ndarray) -> SideGap:
-    """Distance of the right wheel to the rail surface ``rail_z`` placed at ``rail_offset`` (B,)."""
+def side_gap(wheel: WheelSamples, grid: RailGridSpec, rail: RailCells, rows: np.ndarray,
+             rail_offset: np.ndarray, yc: np.ndarray, phi: np.ndarray, psi: np.ndarray) -> SideGap:
+    """Distance of the right wheel to the rails ``rows`` of the stack ``rail``, placed at
+    ``rail_offset``; ``rows``, ``rail_offset``, ``yc``, ``phi``, ``psi`` are (B,)."""
     X, Y, Z = trace_points(wheel, yc, phi, psi)
-    Zr = grid.interpolate(rail_z, Y - rail_offset[:, None])
-    g = Zr - Z
-    i = np.argmin(g, axis=1)
-    _, gmin = parabolic_minimum(g, i)
-    return SideGap(X=X, Y=Y, Z=Z, g=g, i_min=i, g_min=gmin)
+    g = grid.interpolate(rail, Y - rail_offset[:, None], rows)
+    g -= Z
+    _, gmin = parabolic_minimum(g, np.argmin(g, axis=1))
+    return SideGap(X=X, Y=Y, Z=Z, g_min=gmin)
 
 
 @dataclass
 class Equilibrium:
     roll: np.ndarray        # (B,) rad
     drop: np.ndarray        # (B,) vertical wheelset drop from the nominal height (mm)
-    right: SideGap
-    left: SideGap           # in the mirrored frame
+    right: list             # (X, Y, Z) trace-line rows of each case at its roll
+    left: list              # the same in the mirrored frame
     converged: np.ndarray   # (B,) bool
     residual: np.ndarray    # (B,) |h| at the end (mm)
 
 
 def solve_roll(right_wheel: WheelSamples, left_wheel: WheelSamples, grid: RailGridSpec,
-               right_rail_z, right_offset, left_rail_z, left_offset,
-               yc, psi, tol_mm: float = 1e-6, max_iter: int = 60) -> Equilibrium:
+               right_rail: RailCells, right_offset, left_rail: RailCells, left_offset,
+               rail_rows, yc, psi, tol_mm: float = 1e-6, max_iter: int = 60) -> Equilibrium:
     """Roll and drop at which both wheels touch, for a batch of lateral positions and yaws.
 
-    The left side is evaluated in the mirrored track: pose ``(-y, -roll, -yaw)``.
+    ``right_rail`` and ``left_rail`` are stacks of rails; case ``b`` is on their rail
+    ``rail_rows[b]``. The left side is evaluated in the mirrored track: pose
+    ``(-y, -roll, -yaw)``.
     """
     yc = np.asarray(yc, dtype=float)
     psi = np.asarray(psi, dtype=float)
     B = yc.size
+    right, left = [None] * B, [None] * B
+    g_right, g_left = np.empty(B), np.empty(B)
 
-    def h_of(phi):
-        r = side_gap(right_wheel, grid, right_rail_z, right_offset, yc, phi, psi)
-        l = side_gap(left_wheel, grid, left_rail_z, left_offset, -yc, -phi, -psi)
-        return r.g_min - l.g_min, r, l
+    def evaluate(rows, phi):
+        """h at roll ``phi`` for cases ``rows`` (only those: a case's h depends on its roll alone)."""
+        if not rows.size:
+            return
+        on = rail_rows[rows]
+        r = side_gap(right_wheel, grid, right_rail, on, right_offset[rows], yc[rows], phi[rows], psi[rows])
+        l = side_gap(left_wheel, grid, left_rail, on, left_offset[rows], -yc[rows], -phi[rows], -psi[rows])
+        for n, b in enumerate(rows.tolist()):
+            right[b] = (r.X[n], r.Y[n], r.Z[n])
+            left[b] = (l.X[n], l.Y[n], l.Z[n])
+        g_right[rows] = r.g_min
+        g_left[rows] = l.g_min
 
     # dh/droll is about minus the sum of the two contact arms (mm/rad)
     slope_guess = -(right_wheel.offset_mm + left_wheel.offset_mm)
     phi = np.zeros(B)
-    h, r, l = h_of(phi)
+    evaluate(np.arange(B), phi)
+    h = g_right - g_left
     lo = np.full(B, -np.inf)   # h(lo) > 0
     hi = np.full(B, np.inf)    # h(hi) < 0
     phi_prev = np.full(B, np.nan)
@@ -166,15 +177,19 @@ def solve_roll(right_wheel: WheelSamples, left_wheel: WheelSamples, grid: RailGr
             step = np.where(bracketed & outside, 0.5 * (lo + hi), step)
         # without a bracket yet, limit the step to 0.05 rad to stay on the profiles
         step = np.clip(step, phi - 0.05, phi + 0.05)
-        tiny_bracket = bracketed & (hi - lo < 1e-13)
-        new_phi = np.where(done | tiny_bracket, phi, step)
+        stay = done | (bracketed & (hi - lo < 1e-13))
+        if stay.all():
+            break   # every case stays where it is from here on
+        new_phi = np.where(stay, phi, step)
         phi_prev, h_prev = phi, h
         phi = new_phi
-        h, r, l = h_of(phi)
-    drop = 0.5 * (r.g_min + l.g_min)
+        # a case whose roll did not change keeps its h
+        evaluate(np.flatnonzero(phi != phi_prev), phi)
+        h = g_right - g_left
+    drop = 0.5 * (g_right + g_left)
     # Where the sub-grid estimate of a minimum switches between a smooth point and a
     # corner (or between two near-equal minima), h can step by a few 0.1 um; the
     # bracket then collapses on the step. That is still far below any contact
     # approach, so it counts as converged; the residual is reported.
-    return Equilibrium(roll=phi, drop=drop, right=r, left=l,
+    return Equilibrium(roll=phi, drop=drop, right=right, left=left,
                        converged=np.abs(h) <= STEP_TOLERANCE_MM, residual=np.abs(h))

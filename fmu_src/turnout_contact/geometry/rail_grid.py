@@ -39,39 +39,71 @@ class RailGridSpec:
         z = profile.height(self.y)
         return np.where(np.isfinite(z), z, ABSENT)
 
-    def interpolate(self, z_grid: np.ndarray, yq: np.ndarray) -> np.ndarray:
+    def interpolate(self, cells: "RailCells", yq: np.ndarray, rows=None) -> np.ndarray:
         """Linear interpolation of grid heights at ``yq``.
 
-        ``z_grid`` is (n,) or (B, n); ``yq`` is (B, m) (or (m,) with a 1-D grid).
+        ``cells`` holds one rail ((m,) or (B, m) queries) or a stack of rails, one per
+        row of ``yq`` ((B, m)); ``rows`` (B,) picks the stack's rails instead.
         Points outside the grid, or in a cell touching an absent point, get
         ``ABSENT``-sized values, so they never win a minimum.
         """
-        return self.interpolate_each((z_grid,), yq)[0]
+        return self.interpolate_each((cells,), yq, rows)[0]
 
-    def interpolate_each(self, z_grids, yq: np.ndarray) -> list:
-        """``[interpolate(z, yq) for z in z_grids]``, sharing the index arithmetic."""
-        u = (yq - self.y0) / self.dy
-        i = np.floor(u).astype(np.intp)
-        np.clip(i, 0, self.n - 2, out=i)
+    def interpolate_each(self, cells_list, yq: np.ndarray, rows=None) -> list:
+        """``[interpolate(c, yq, rows) for c in cells_list]``, sharing the index arithmetic."""
+        u = yq - self.y0
+        u /= self.dy
+        # truncation equals floor wherever the clip below does not decide the cell
+        i = u.astype(np.intp)
+        np.maximum(i, 0, out=i)
+        np.minimum(i, self.n - 2, out=i)
         f = u - i
-        off = (u < 0.0) | (u > self.n - 1)
+        off = None
         outs = []
-        for z_grid in z_grids:
-            if z_grid.ndim == 1 or z_grid.shape[0] == 1:
-                zg = z_grid.reshape(-1)
-                z0 = zg[i]
-                z1 = zg[i + 1]
-            else:
-                # row-wise gather as one flat take (same values as take_along_axis)
-                n = z_grid.shape[-1]
-                flat = np.ascontiguousarray(z_grid).reshape(-1)
-                k = i + (n * np.arange(z_grid.shape[0]))[:, None]
-                z0 = flat[k]
-                z1 = flat[k + 1]
-            out = z0 + f * (z1 - z0)
-            # a cell touching an absent point is absent: a blend would be a fake, steep rail
-            outside = off | (np.maximum(z0, z1) >= ABSENT_LIMIT)
-            if outside.any():
-                out = np.where(outside, ABSENT, out)
+        for cells in cells_list:
+            k = cells.flat_index(i, rows)
+            out = cells.rise.ravel()[k]
+            out *= f
+            out += cells.base.ravel()[k]
+            if cells.open_ends:
+                if off is None:
+                    off = (u < 0.0) | (u > self.n - 1)
+                out[off] = ABSENT
             outs.append(out)
         return outs
+
+
+class RailCells:
+    """Grid heights as linear pieces ``base + f * rise`` per cell, for ``RailGridSpec.interpolate``.
+
+    A cell touching an absent point is absent: ``base = ABSENT`` and no rise, so
+    interpolation needs no test (a blend would be a fake, steep rail). Heights of
+    one rail (n,) or a stack of rails (B, n).
+    """
+
+    __slots__ = ("base", "rise", "open_ends")
+
+    def __init__(self, z_grid: np.ndarray):
+        z0, z1 = z_grid[..., :-1], z_grid[..., 1:]
+        absent = np.maximum(z0, z1) >= ABSENT_LIMIT
+        self.base = np.ascontiguousarray(np.where(absent, ABSENT, z0))
+        self.rise = np.ascontiguousarray(np.where(absent, 0.0, z1 - z0))
+        # points off the grid fall in an end cell: absent end cells make them absent too
+        self.open_ends = not (absent[..., 0].all() and absent[..., -1].all())
+
+    @classmethod
+    def stack(cls, cells_list) -> "RailCells":
+        out = object.__new__(cls)
+        out.base = np.stack([c.base for c in cells_list])
+        out.rise = np.stack([c.rise for c in cells_list])
+        out.open_ends = any(c.open_ends for c in cells_list)
+        return out
+
+    def flat_index(self, i: np.ndarray, rows=None) -> np.ndarray:
+        """Flat index into ``base``/``rise`` of cells ``i``: row ``b`` of ``i`` reads rail
+        ``rows[b]`` of a stack (rail ``b`` without ``rows``)."""
+        if self.base.ndim == 1:
+            return i
+        if rows is None:
+            rows = np.arange(i.shape[0])
+        return i + (self.base.shape[-1] * np.asarray(rows))[:, None]

@@ -13,6 +13,7 @@ as a right wheel in the mirrored track (``y, roll, yaw -> -y, -roll, -yaw``).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -29,6 +30,16 @@ class WheelSamples:
     radius_mm: float       # nominal rolling radius r0
     offset_mm: float       # axle coordinate of the taping line (y_w = 0)
     profile: Profile
+
+    @cached_property
+    def s(self) -> np.ndarray:
+        """Axle coordinate of each sample (mm)."""
+        return self.offset_mm + self.y
+
+    @cached_property
+    def r(self) -> np.ndarray:
+        """Profile circle radius of each sample (mm)."""
+        return self.radius_mm + self.z
 
     @property
     def dy(self) -> float:
@@ -58,15 +69,20 @@ def trace_points(wheel: WheelSamples, yc, phi, psi):
     yc = np.asarray(yc, dtype=float)[:, None]
     phi = np.asarray(phi, dtype=float)[:, None]
     psi = np.asarray(psi, dtype=float)[:, None]
-    s = wheel.offset_mm + wheel.y
-    r = wheel.radius_mm + wheel.z
+    s = wheel.s
+    r = wheel.r
     tan_d = wheel.slope
     cphi = np.cos(phi)
     if not np.any(psi):
         # zero yaw: the trace line is the rolled profile itself
+        # in place, in the order of yc + s cos - r sin and -r0 + s sin + r cos
         sphi = np.sin(phi)
-        Y = yc + s * cphi - r * sphi
-        Z = -wheel.radius_mm + s * sphi + r * cphi
+        Y = s * cphi
+        Y += yc
+        Y -= r * sphi
+        Z = s * sphi
+        Z += -wheel.radius_mm
+        Z += r * cphi
         return np.zeros_like(Y), Y, Z
     lx = -cphi * np.sin(psi)
     ly = cphi * np.cos(psi)
