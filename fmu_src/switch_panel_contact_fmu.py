@@ -144,6 +144,9 @@ _PARAM_OF_SOLVER_NAME = {k: n for k, (n, _) in _MODEL_MAP.items()}
 _PARAM_OF_SOLVER_NAME.update({"radius_mm": "wheel_radius", "rail_cant": "rail_cant", "panel": "panel",
                               "wheel": "wheel_profile"})
 _DEFAULT_CANT = 1.0 / 40.0
+#: exact cases the slave keeps: a host sends new inputs nearly every step, so a case is
+#: rarely met again after a few steps, and each one holds its force laws (about 0.1 MB)
+FMU_CASE_CACHE = 64
 _UNITS = {v.name: v.unit or "" for v in VARIABLES}
 _REAL_PARAMS = tuple(v.name for v in VARIABLES if v.causality is _PAR and v.type == "Real")
 _MODEL_PARAMS = _REAL_PARAMS + ("panel", "wheel_profile", "solver_mode", "table_file")
@@ -243,6 +246,7 @@ class SwitchPanelContact(Fmi2Slave):
         else:
             self._warn_once("rail_cant", f"rail_cant = {self.rail_cant!r} ignored: this solver version "
                                          "has a fixed cant of 1/40")
+        kw["cache_size"] = FMU_CASE_CACHE
         return ContactModel(**kw)
 
     def _pick_solver(self, model):

@@ -328,8 +328,9 @@ def test_long_run_with_new_inputs_every_step_does_not_grow_memory(fmu):
     """1500 steps with new inputs at every step (y and s ramps, as a host sends them).
 
     Before the section caches were bounded: +476 MiB over 1500 steps (320-340 KiB a step, to
-    a 1.4 GB plateau). Now the caches hold at most 128 sections and 512 cases; the
-    benchmark prints the curve. A bound of 100 MiB is generous for that.
+    a 1.4 GB plateau). Now the caches hold at most 128 sections and the slave's 64 cases
+    (``FMU_CASE_CACHE``; with the library's 512 the run grew by about 97 MiB); the
+    benchmark prints the curve.
     """
     r = run_here("long_run", fmu=fmu, n=1500, pattern="sweep", every=500)
     rss = r["rss_kib"]
