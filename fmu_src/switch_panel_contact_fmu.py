@@ -254,12 +254,12 @@ class SwitchPanelContact(Fmi2Slave):
         if mode not in (0, 1):
             raise _BadInput(f"parameter solver_mode = {mode!r} must be 0 or 1")
         if mode == 0:
-            return model
+            return _ExactSolver(model)
         table = self._table(model)
         if table is None:
             self._warn_once("tables", "solver_mode = 1: tables not available in this solver version; "
                                       "the exact solve is used")
-            return model
+            return _ExactSolver(model)
         if callable(getattr(table, "covers", None)):     # a turnout_contact.table.ContactTable
             return _TableSolver(model, table, self._warn_once)
         return table                                     # already solves like the model
@@ -391,6 +391,17 @@ class SwitchPanelContact(Fmi2Slave):
         self._warned = set(state["warned"])
 
 
+class _ExactSolver:
+    """solver_mode 0: the exact solve of the panel side (no output describes the opposite
+    wheel, so its force laws and patches are not computed)."""
+
+    def __init__(self, model):
+        self.model = model
+
+    def solve(self, **kw):
+        return self.model.solve(**kw, opposite_wheel=False)
+
+
 class _TableSolver:
     """solver_mode 1: the table inside its grid at zero yaw, the exact solve elsewhere (warned once)."""
 
@@ -408,7 +419,7 @@ class _TableSolver:
         else:
             return self.table.solve(s_m, y_mm, load_N, self._K if relative_motion else None)
         return self.model.solve(s_m=s_m, y_mm=y_mm, load_N=load_N, yaw_mrad=yaw_mrad,
-                                relative_motion=relative_motion)
+                                relative_motion=relative_motion, opposite_wheel=False)
 
 
 def _unit_text(name: str) -> str:

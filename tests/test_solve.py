@@ -52,6 +52,20 @@ def test_forces_add_up_to_the_load_and_share_is_a_fraction(model, s, y, relative
         assert sol.stock_deflection_mm == pytest.approx(st / model.foundation.point_stiffness_N_per_mm, rel=1e-9)
 
 
+def test_panel_side_alone_is_the_full_solve_without_the_opposite_wheel():
+    """``opposite_wheel=False`` (the FMU's and the sweep's solve) changes nothing on the panel side."""
+    full_model, side_model = ContactModel(), ContactModel()
+    for s, y, relative in ((5.2, 0.0, True), (5.8, 3.0, False), (6.4, 11.5, True)):
+        full = full_model.solve(s, y, Q, relative_motion=relative)
+        side = side_model.solve(s, y, Q, relative_motion=relative, opposite_wheel=False)
+        assert full.on("opposite") and not side.on("opposite")
+        assert side.contacts == tuple(c for c in full.contacts if c.rail != "opposite")
+        assert side.scalars() == full.scalars()
+    # the laws of the opposite wheel were never built
+    entry = next(iter(side_model._laws.values()))
+    assert all(lw._contact is None for lw in entry[2])
+
+
 def test_small_load_gives_the_rigid_primary_point_alone(model):
     for s, y in ((5.5, 2.0), (5.8, 3.0), (6.0, 1.0)):
         rc = model.rigid(s, y)

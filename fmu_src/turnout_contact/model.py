@@ -160,20 +160,31 @@ class ContactModel:
 
     # --------------------------------------------------------------- solve
     def solve(self, s_m: float, y_mm: float, load_N: float, yaw_mrad: float = 0.0,
-              relative_motion: bool = True, opposite_load_N: float | None = None) -> Solution:
-        """Static contact solution of one case (steps 1-4)."""
+              relative_motion: bool = True, opposite_load_N: float | None = None,
+              opposite_wheel: bool = True) -> Solution:
+        """Static contact solution of one case (steps 1-4).
+
+        ``opposite_wheel=False`` leaves the opposite wheel's contacts out of the solution
+        (its rigid contact still sets the roll): what the panel side gets is the same,
+        and its force laws and patches are not computed.
+        """
         s_m, y_mm, yaw_mrad, load_N, opposite_load_N = _check_case(
             s_m, y_mm, yaw_mrad, load_N, opposite_load_N)
         relative_motion = _check_flag("relative_motion", relative_motion)
+        opposite_wheel = _check_flag("opposite_wheel", opposite_wheel)
         entry = self._rigid_and_laws(s_m, y_mm, yaw_mrad)
-        return self._solve_loaded(entry, load_N, relative_motion, opposite_load_N)
+        return self._solve_loaded(entry, load_N, relative_motion, opposite_load_N, opposite_wheel)
 
     def solve_many(self, s_m, y_mm, load_N, yaw_mrad=0.0, relative_motion: bool = True,
-                   progress=None) -> list[Solution]:
-        """Solve a batch of cases; the rigid geometry is computed vectorised."""
+                   progress=None, opposite_wheel: bool = True) -> list[Solution]:
+        """Solve a batch of cases; the rigid geometry is computed vectorised.
+
+        ``opposite_wheel``: as in :meth:`solve` (a sweep's rows need only the panel side).
+        """
         s, y, q, psi = (np.ravel(a).astype(float) for a in
                         np.broadcast_arrays(s_m, y_mm, load_N, yaw_mrad))
         relative_motion = _check_flag("relative_motion", relative_motion)
+        opposite_wheel = _check_flag("opposite_wheel", opposite_wheel)
         for k in range(s.size):
             _check_case(s[k], y[k], psi[k], q[k], None)
         # the batch holds on to its entries (cached ones taken first): a batch larger than
@@ -193,18 +204,18 @@ class ContactModel:
         out = []
         for k in range(s.size):
             entry = entries[k]
-            out.append(self._solve_loaded(entry, float(q[k]), relative_motion, None))
+            out.append(self._solve_loaded(entry, float(q[k]), relative_motion, None, opposite_wheel))
             if progress is not None:
                 progress(1)
         return out
 
-    def _solve_loaded(self, entry, load_N, relative_motion, opposite_load_N) -> Solution:
+    def _solve_loaded(self, entry, load_N, relative_motion, opposite_load_N, opposite_wheel=True) -> Solution:
         rigid, panel_laws, opp_laws = entry
         K = self.foundation.point_stiffness_N_per_mm if relative_motion else None
         share = share_load(panel_laws, load_N, K)
         q_opp = load_N if opposite_load_N is None else opposite_load_N
         contacts = _results(share, load_N)
-        if opp_laws:
+        if opp_laws and opposite_wheel:
             # the opposite wheel does not depend on the relative-motion mode: solve it once
             # per rigid case and load (the last load is kept)
             opp_key = float(q_opp)

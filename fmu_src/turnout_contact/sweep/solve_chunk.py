@@ -67,7 +67,9 @@ def _solve_batch(model, idx, S, Y, Q, P, mode, progress) -> list[dict]:
     """
     ticks = []     # counted only once the batch succeeds, so a retried case is not counted twice
     try:
-        sols = model.solve_many(S[idx], Y[idx], Q[idx], P[idx], relative_motion=mode, progress=ticks.append)
+        # a row holds the panel side only: the opposite wheel's laws and patches are not needed
+        sols = model.solve_many(S[idx], Y[idx], Q[idx], P[idx], relative_motion=mode, progress=ticks.append,
+                                opposite_wheel=False)
     except Exception as exc:  # noqa: BLE001 - some case is bad: isolate it, the rest still solve
         if idx.size == 1:
             k = int(idx[0])
