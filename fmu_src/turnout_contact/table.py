@@ -16,6 +16,7 @@ forces and the switch share stay close to the exact solve (see the tests).
 """
 from __future__ import annotations
 
+import bisect
 import json
 import math
 from dataclasses import dataclass
@@ -62,6 +63,8 @@ class ContactTable:
     def __init__(self, s_grid, y_grid, data: dict | None, meta: dict, model=None):
         self.s_grid = np.asarray(s_grid, dtype=float)
         self.y_grid = np.asarray(y_grid, dtype=float)
+        # plain-float copies for the per-step cell search (numpy calls cost more than the search)
+        self._s_list, self._y_list = self.s_grid.tolist(), self.y_grid.tolist()
         self.meta = meta
         self.absent_gap_mm = float(meta.get("absent_gap_mm", 6.0))
         # a lazy table (data None) keeps its model and builds nodes on first use
@@ -191,8 +194,8 @@ class ContactTable:
             raise InputError("(s_m, y_mm)", (s_m, y_mm), "outside the contact table",
                              f"s in [{self.s_grid[0]:g}, {self.s_grid[-1]:g}] m, "
                              f"y in [{self.y_grid[0]:g}, {self.y_grid[-1]:g}] mm")
-        i, fs = _cell(self.s_grid, s_m)
-        j, fy = _cell(self.y_grid, y_mm)
+        i, fs = _cell(self._s_list, s_m)
+        j, fy = _cell(self._y_list, y_mm)
         w = np.array([[(1 - fs) * (1 - fy), (1 - fs) * fy], [fs * (1 - fy), fs * fy]])
         b = self._blend(i, j, w)
         if b is None:
@@ -337,7 +340,8 @@ def _rigid_all(model, s, y):
         return out
 
 
-def _cell(grid: np.ndarray, v: float):
-    k = int(np.clip(np.searchsorted(grid, v, side="right") - 1, 0, grid.size - 2))
+def _cell(grid: list, v: float):
+    """Cell index k of ``v`` in the increasing ``grid`` and its fraction in [0, 1]."""
+    k = min(max(bisect.bisect_right(grid, v) - 1, 0), len(grid) - 2)
     f = (v - grid[k]) / (grid[k + 1] - grid[k])
     return k, min(max(f, 0.0), 1.0)
