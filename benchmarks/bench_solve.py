@@ -43,6 +43,12 @@ def main() -> None:
         model.solve(s[k], y[k], 80e3, relative_motion=True)
         model.solve(s[k], y[k], 80e3, relative_motion=False)
         singles.append((time.perf_counter() - t) * 1e3)
+    # one mode of a new case, panel side only: what the FMU's exact mode does per step
+    panel_side = []
+    for k in range(200, 400):
+        t = time.perf_counter()
+        model.solve(s[k], y[k], 80e3, relative_motion=True, opposite_wheel=False)
+        panel_side.append((time.perf_counter() - t) * 1e3)
     # the load-dependent part alone (geometry and laws cached: what a load sweep costs)
     loaded = []
     for k in range(200):
@@ -53,15 +59,16 @@ def main() -> None:
     for v in np.unique(s):
         fresh.geometry.section(v)
     t = time.perf_counter()
-    fresh.solve_many(s, y, 80e3, relative_motion=True)
-    fresh.solve_many(s, y, 80e3, relative_motion=False)
+    fresh.solve_many(s, y, 80e3, relative_motion=True, opposite_wheel=False)
+    fresh.solve_many(s, y, 80e3, relative_motion=False, opposite_wheel=False)
     batch_ms = (time.perf_counter() - t) * 1e3
 
     med = statistics.median(singles)
     print(f"one full solve, both modes (geometry + laws + 2 load sharings): median {med:.2f} ms "
           f"({med / 2:.2f} ms per mode; target {TARGET_MS} ms per solve, ratio {med / 2 / TARGET_MS:.1f})")
+    print(f"one new case, one mode, panel side only (the FMU exact step):  median {statistics.median(panel_side):.2f} ms")
     print(f"load sharing only (geometry and laws cached):                 median {statistics.median(loaded):.3f} ms")
-    print(f"batch of {args.n} cases, both modes (solve_many):               {batch_ms:.0f} ms total, "
+    print(f"batch of {args.n} cases, both modes, panel side (as a sweep):   {batch_ms:.0f} ms total, "
           f"{batch_ms / args.n:.2f} ms per case")
     if args.profile:
         prof = cProfile.Profile()
