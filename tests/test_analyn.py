@@ -150,6 +150,20 @@ def test_two_separate_wells_add_up():
     assert both.force(0.015) == pytest.approx(single1.force(0.015), rel=1e-12)
 
 
+def test_peak_and_area_are_those_of_the_patch():
+    # ANALYN strips, two wells, the Hertz fallback (drawn on its own strips) and no contact
+    t = np.linspace(-40.0, 40.0, 401)
+    two = AnalynContact(LocalGeometry(t, np.minimum((1 / 600) * (t + 15.0) ** 2, (1 / 300) * (t - 18.0) ** 2 + 0.02),
+                                      A_WHEEL))
+    hz, one = elliptic_case(1.0, n=101)
+    for an, delta in ((two, 0.2), (two, 0.01), (one, hz.approach(N_REF)), (one, 1e-4 * hz.approach(N_REF)),
+                      (one, -0.01)):
+        patch = an.patch(delta)
+        N, p_max, area = an.peak_and_area(delta)
+        assert N == patch.normal_force_N and p_max == patch.max_pressure_MPa
+        assert area == pytest.approx(patch.area_mm2, rel=1e-14, abs=0.0)
+
+
 def test_tiny_ripple_does_not_split_a_well():
     t = np.linspace(-15.0, 15.0, 151)
     h = (1 / 600) * t**2 + 1e-6 * np.cos(7 * t)

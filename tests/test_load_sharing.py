@@ -133,3 +133,22 @@ def test_several_candidates_on_one_rail_share_its_deflection():
 def test_no_candidates_is_an_error():
     with pytest.raises(ValueError):
         share_load([], 1e3, K)
+
+
+def test_patch_summary_and_the_lazy_patch_agree():
+    from turnout_contact.model import _result
+    share = share_load([law("stock", 0.0), law("switch", 0.05)], 80e3, K)
+    for c in share.contacts:
+        res = _result(c)
+        if c.normal_approach_mm <= 0.0:
+            assert res.patch is None and res.max_pressure_MPa == 0.0
+            continue
+        patch = res.patch  # built on first access, from the law
+        assert patch is res.patch and patch.approach_mm == c.normal_approach_mm
+        assert res.max_pressure_MPa == patch.max_pressure_MPa
+        assert res.area_mm2 == pytest.approx(patch.area_mm2, rel=1e-14)
+    # below a nanometre: the 1 nm patch, scaled with the Hertzian exponents
+    lw = law("stock", 0.0)
+    p = lw.patch(1e-8)
+    assert p.approach_mm == 1e-6
+    assert lw.patch_summary(1e-8) == pytest.approx((p.max_pressure_MPa * 0.1, p.area_mm2 * 0.01), rel=1e-14)

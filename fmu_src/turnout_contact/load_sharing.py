@@ -24,6 +24,7 @@ import numpy as np
 from scipy.optimize import brentq
 
 from .contact.analyn import AnalynContact
+from .contact.patch import ContactPatch
 from .geometry.candidates import CandidatePoint
 
 #: normal approaches (mm) at which each force-approach law is tabulated
@@ -79,8 +80,8 @@ class ForceLaw:
             self._contact = AnalynContact(self.candidate.local, E=self._E, nu=self._nu)
         return self._contact
 
-    def patch_summary(self, delta_n: float):
-        """``(patch, max_pressure_MPa, area_mm2)`` of the contact at normal approach ``delta_n`` > 0.
+    def patch_summary(self, delta_n: float) -> tuple[float, float]:
+        """``(max_pressure_MPa, area_mm2)`` of the contact at normal approach ``delta_n`` > 0.
 
         Below a nanometre the strips cannot resolve the patch: it is taken at 1 nm and
         scaled with the Hertzian exponents (p ~ delta^1/2, area ~ delta). The last few
@@ -93,13 +94,18 @@ class ForceLaw:
         if hit is not None:
             return hit
         d = max(delta_n, _MIN_PATCH_APPROACH_MM)
-        patch = self.contact.patch(d)
+        _, p_max, area = self.contact.peak_and_area(d)
         ratio = delta_n / d
-        hit = (patch, float(patch.max_pressure_MPa) * ratio ** 0.5, float(patch.area_mm2) * ratio)
+        hit = (p_max * ratio ** 0.5, area * ratio)
         if len(cache) >= _PATCH_CACHE_SIZE:
             cache.pop(next(iter(cache)))
         cache[delta_n] = hit
         return hit
+
+    def patch(self, delta_n: float) -> ContactPatch:
+        """The contact patch at normal approach ``delta_n`` > 0: below a nanometre, the one at
+        1 nm (the patch :meth:`patch_summary` scales)."""
+        return self.contact.patch(max(delta_n, _MIN_PATCH_APPROACH_MM))
 
     @property
     def approach_mm(self) -> np.ndarray:

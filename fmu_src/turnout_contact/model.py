@@ -255,16 +255,14 @@ def _results(share: LoadShare, load_N: float) -> list[ContactResult]:
 
 def _result(c: SharedContact) -> ContactResult:
     cand = c.law.candidate
-    if c.normal_approach_mm > 0.0:
-        patch, pmax, area = c.law.patch_summary(c.normal_approach_mm)
-    else:
-        patch, pmax, area = None, 0.0, 0.0
+    # the patch itself is built only if asked for (ContactResult.patch, from the law)
+    pmax, area = c.law.patch_summary(c.normal_approach_mm) if c.normal_approach_mm > 0.0 else (0.0, 0.0)
     return ContactResult(rail=cand.rail, y_rail_mm=cand.y_rail_mm, z_rail_mm=cand.z_rail_mm,
                          y_wheel_mm=cand.y_wheel_mm, rolling_radius_mm=cand.rolling_radius_mm,
                          contact_angle_rad=cand.contact_angle_rad, normal_force_N=c.normal_force_N,
                          vertical_force_N=c.vertical_force_N, lateral_force_N=c.lateral_force_N,
                          penetration_mm=c.normal_approach_mm, max_pressure_MPa=pmax, area_mm2=area,
-                         x_offset_mm=cand.x_offset_mm, patch=patch)
+                         x_offset_mm=cand.x_offset_mm, law=c.law)
 
 
 def _check_case(s_m, y_mm, yaw_mrad, load_N, opposite_load_N):

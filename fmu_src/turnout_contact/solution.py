@@ -10,11 +10,16 @@ from __future__ import annotations
 import json
 import math
 from dataclasses import dataclass, field
+from functools import cached_property
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from .contact.patch import ContactPatch
 from .geometry import RigidContact
+
+if TYPE_CHECKING:
+    from .load_sharing import ForceLaw
 
 STATES = ("none", "stock", "switch", "both")
 #: a rail whose vertical force is below this fraction of the load does not count as touching
@@ -52,7 +57,15 @@ class ContactResult:
     max_pressure_MPa: float
     area_mm2: float
     x_offset_mm: float = 0.0     # longitudinal offset from the axle plane (yaw)
-    patch: ContactPatch | None = field(default=None, repr=False, compare=False)
+    law: ForceLaw | None = field(default=None, repr=False, compare=False)  # the candidate's force law
+
+    @cached_property
+    def patch(self) -> ContactPatch | None:
+        """The contact patch (None without penetration), built on first access: a sweep row
+        needs only ``max_pressure_MPa`` and ``area_mm2``, which the solve gives without it."""
+        if self.law is None or not self.penetration_mm > 0.0:
+            return None
+        return self.law.patch(self.penetration_mm)
 
     def to_dict(self, patch: bool = False) -> dict:
         d = {

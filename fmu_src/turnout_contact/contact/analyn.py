@@ -53,8 +53,8 @@ from scipy.optimize import brentq
 
 from ..errors import InputError, NoContactError
 from ..validation import check_positive, check_real, check_real_array
-from .hertz import (HertzContact, combined_modulus, hertz_shape_factors, lateral_factor,
-                    longitudinal_factor_taylor)
+from .hertz import (HertzContact, combined_modulus, lateral_factor,
+                    longitudinal_factor_taylor, longitudinal_factors)
 from .local import LocalGeometry
 from .patch import ContactPatch
 
@@ -93,21 +93,20 @@ class AnalynContact:
         self._h = h
         self._dt = geom.dt
         self.wells = _find_wells(h, prominence)  # ((lo, hi_exclusive, i_min), ...)
-        n, nw = h.size, len(self.wells)
-        self._single = nw == 1
-        self._well_of = np.repeat(np.arange(nw), [hi - lo for lo, hi, _ in self.wells])
-        i_min = np.array([im for _, _, im in self.wells])
+        self._single = len(self.wells) == 1
+        self._sizes = [hi - lo for lo, hi, _ in self.wells]
+        i_min = [im for _, _, im in self.wells]
         self._hmin = h[i_min]
         self._t_min = t[i_min]
-        self._h_rel = h - self._hmin[self._well_of]
+        self._h_rel = h - self._per_strip(self._hmin)
         self._A = geom.A
         logA = np.log(geom.A)
         self._logA0 = logA[i_min]
-        self._c = logA - self._logA0[self._well_of]          # log(A(t)/A0), A0 at the well's deepest strip
+        self._c = logA - self._per_strip(self._logA0)    # log(A(t)/A0), A0 at the well's deepest strip
         self._uniform_A = geom.has_uniform_A
         # strips whose A differs from the deepest strip's by less than a factor e^0.5 use a Taylor
         # expansion of the longitudinal factor (3 strip sums instead of a per-strip table look-up)
-        self._taylor_A = not self._uniform_A and bool(np.max(np.abs(self._c)) <= TAYLOR_LOG_A_LIMIT)
+        self._taylor_A = not self._uniform_A and bool(np.abs(self._c).max() <= TAYLOR_LOG_A_LIMIT)
         c = self._c if self._taylor_A else None
         tables = [_ramp_table(self._h_rel[lo:hi], None if c is None else c[lo:hi], self._dt)
                   for lo, hi, _ in self.wells]
@@ -115,21 +114,25 @@ class AnalynContact:
         # only the general branch needs the sorted order (kept once per contact law: memory)
         self._orders = None if self._uniform_A or self._taylor_A else [order for _, _, order in tables]
 
-        # Hertz fallback per well, from its local curvatures
-        self._hertz = []
-        kappa = np.full(nw, np.inf)
-        for w, im in enumerate(i_min):
-            B = geom.lateral_curvature_at_min(int(im))
-            hz = None
-            if B > 0.0:
-                try:
-                    hz = HertzContact._checked_inputs(float(geom.A[im]), B, self.E, self.nu, self.E_star)
-                    kappa[w] = hz.approach_coefficient
-                except InputError:
-                    hz = None
-            self._hertz.append(hz)
-        self._kappa = kappa
-        self._has_hertz = np.isfinite(kappa)
+        self._hertz = [self._fallback(im) for im in i_min]
+        self._kappa = np.array([np.inf if hz is None else hz.approach_coefficient for hz in self._hertz])
+        self._has_hertz = np.isfinite(self._kappa)
+
+    def _per_strip(self, values: np.ndarray) -> np.ndarray:
+        """Per-well values (along the last axis) repeated over each well's strips; one well: as
+        they are, to broadcast (the same values, without the copy)."""
+        return values if self._single else np.repeat(values, self._sizes, axis=-1)
+
+    def _fallback(self, im: int) -> HertzContact | None:
+        """The Hertz contact of the well with its minimum at strip im, from the local curvatures
+        there; None where h is not convex there or the curvatures are too extreme for Hertz."""
+        B = self.geom.lateral_curvature_at_min(im)
+        if not B > 0.0:
+            return None
+        try:
+            return HertzContact._checked_inputs(float(self._A[im]), B, self.E, self.nu, self.E_star)
+        except InputError:
+            return None
 
     # ------------------------------------------------------------ the model
     def _state(self, delta: np.ndarray, full: bool = False):
@@ -146,7 +149,7 @@ class AnalynContact:
         ed = np.maximum(eps_y * d, 0.0)                      # reduced penetration depth
         scale = (0.5 * math.pi * self.E_star) / eps_y
         if self._uniform_A:
-            eps_x0, _, F0 = hertz_shape_factors(L0)
+            eps_x0, F0 = longitudinal_factors(L0)
             force = scale * (F0 * eps_x0) * self._ramp_sums(ed, 1)[0]
         elif self._taylor_A:
             # Q(L0 + c_t) to second order in c_t = log(A(t)/A0): three strip sums
@@ -158,7 +161,8 @@ class AnalynContact:
         # Hertz where the reduced patch spans too few strips, blended into ANALYN
         # between min_strips and 2 min_strips so that the force law stays continuous
         strips = np.sqrt(ed) * inv_root_B * (2.0 / self._dt)
-        w_hertz = (2.0 - strips / self.min_strips).clip(0.0, 1.0) * self._has_hertz
+        # (clipped by ufuncs: ndarray.clip costs more than the arithmetic on these small arrays)
+        w_hertz = np.minimum(np.maximum(2.0 - strips / self.min_strips, 0.0), 1.0) * self._has_hertz
         if w_hertz.any():
             force = force + w_hertz * ((dc / self._kappa) ** 1.5 - force)
         force = np.where(pos, force, 0.0)
@@ -183,8 +187,7 @@ class AnalynContact:
 
     def _reduced_penetration(self, ed: np.ndarray) -> np.ndarray:
         """``g = (eps_y d - h_rel)_+`` per strip, (nd, n_strips), for reduced depths ``ed`` (nd, nw)."""
-        # (one well: broadcasting the column gives the same values as gathering it per strip)
-        g = (ed if self._single else ed[:, self._well_of]) - self._h_rel
+        g = self._per_strip(ed) - self._h_rel
         return np.maximum(g, 0.0, out=g)
 
     def _contact_sums(self, ed: np.ndarray, L0: np.ndarray) -> np.ndarray:
@@ -198,7 +201,7 @@ class AnalynContact:
             k = hs.searchsorted(x)
             row = np.repeat(np.arange(nd), k)
             strip = order[np.arange(row.size) - np.repeat(np.cumsum(k) - k, k)] + lo
-            eps_x, _, F = hertz_shape_factors(self._c[strip] + L0[row, w])
+            eps_x, F = longitudinal_factors(self._c[strip] + L0[row, w])
             g = x[row] - self._h_rel[strip]
             out[:, w] = np.bincount(row, weights=g * eps_x * F, minlength=nd)
         return out * self._dt
@@ -248,21 +251,16 @@ class AnalynContact:
         ``normal_force_N`` is the blended force of :meth:`force`.
         """
         delta = check_real("delta", delta)
-        st = {k: v[0] for k, v in self._state(np.array([delta]), full=True).items()}
-        t, dt = self.geom.t, self._dt
-        g = self._reduced_penetration(st["ed"][None])[0]
+        st, wells = self._contact_strips(delta)
         ts, aa, pp, ww, regions, methods = [], [], [], [], [], []
         # interpenetration reaching the end of the samples: the equivalent curvature, so the patch, is cut off
         edge = bool(delta > self._h[0] or delta > self._h[-1])
-        for w, (lo, hi, _) in enumerate(self.wells):
-            if not st["pos"][w]:
+        for w, t, a, p0, width, idx, hertz_edges in wells:
+            ts.append(t); aa.append(a); pp.append(p0); ww.append(np.full(a.size, width))
+            if idx is None:
+                regions.append(hertz_edges)
+                methods.append("hertz")
                 continue
-            if st["use_hertz"][w]:
-                self._hertz_region(w, float(st["force"][w]), ts, aa, pp, ww, regions, methods)
-                continue
-            idx = np.flatnonzero(g[lo:hi] > 0.0) + lo         # strips in contact
-            a, p0 = self._strip_pressure(idx, g[idx], st["L0"][w], st["eps_y"][w])
-            ts.append(t[idx]); aa.append(a); pp.append(p0); ww.append(np.full(idx.size, dt))
             for i0, i1 in _runs(idx):
                 t_lo, t_hi, cut = self._edges(i0, i1, w, float(st["ed"][w]))
                 edge |= cut
@@ -273,11 +271,39 @@ class AnalynContact:
                             t_mm=cat(ts), half_length_mm=cat(aa), p0_MPa=cat(pp), strip_width_mm=cat(ww),
                             regions=tuple(regions), methods=tuple(methods), touches_domain_edge=edge)
 
+    def peak_and_area(self, delta) -> tuple[float, float, float]:
+        """``(normal_force_N, max_pressure_MPa, area_mm2)`` of :meth:`patch` at approach ``delta``
+        (mm), without building the patch (its edges, its sorted strips): what a sweep row needs."""
+        st, wells = self._contact_strips(check_real("delta", delta))
+        p_max = max((float(p0.max()) for _, _, _, p0, _, _, _ in wells if p0.size), default=0.0)
+        area = sum(float(np.sum(2.0 * a * width)) for _, _, a, _, width, _, _ in wells)
+        return float(st["force"].sum()), p_max, area
+
+    def _contact_strips(self, delta: float):
+        """The state of :meth:`_state` at one approach and the strips of each well in contact,
+        ``(well, t, a, p0, width, idx, hertz_edges)``: strip centres, half-lengths, peak pressures
+        and their common width; for an ANALYN well its strip indices ``idx`` (hertz_edges None),
+        for a Hertz-fallback well its drawn ellipse and lateral edges (idx None)."""
+        st = {k: v[0] for k, v in self._state(np.array([delta]), full=True).items()}
+        g = self._reduced_penetration(st["ed"][None])[0]
+        wells = []
+        for w, (lo, hi, _) in enumerate(self.wells):
+            if not st["pos"][w]:
+                continue
+            if st["use_hertz"][w]:
+                t, a, p0, width, edges = self._hertz_strips(w, float(st["force"][w]))
+                wells.append((w, t, a, p0, width, None, edges))
+                continue
+            idx = np.flatnonzero(g[lo:hi] > 0.0) + lo         # strips in contact
+            a, p0 = self._strip_pressure(idx, g[idx], st["L0"][w], st["eps_y"][w])
+            wells.append((w, self.geom.t[idx], a, p0, self._dt, idx, None))
+        return st, wells
+
     def _strip_pressure(self, idx: np.ndarray, g: np.ndarray, L0: float, eps_y: float):
         """Half-lengths ``a(t)`` and peak pressures ``p0(t)`` of strips ``idx`` of one well with
         reduced penetrations g, for the well's ``L0 = log(A0/B_eq)`` and ``eps_y``."""
         A = self._A[idx]
-        eps_x, _, F = hertz_shape_factors(self._c[idx] + L0)  # local ratio A(t)/B_eq
+        eps_x, F = longitudinal_factors(self._c[idx] + L0)  # local ratio A(t)/B_eq
         a = np.sqrt(g / A * eps_x / eps_y)
         return a, F * self.E_star * A * a
 
@@ -302,8 +328,9 @@ class AnalynContact:
             t_hi = t[i1 - 1] + dt * g(i1 - 1) / (g(i1 - 1) - g(i1))
         return float(t_lo), float(t_hi), cut
 
-    def _hertz_region(self, w, N, ts, aa, pp, ww, regions, methods):
-        """Draw the Hertz-fallback ellipse of well w, centred on its minimum, on fine strips."""
+    def _hertz_strips(self, w: int, N: float):
+        """The Hertz-fallback ellipse of well w at force N, centred on its minimum, drawn on fine
+        strips: centres, half-lengths, peak pressures, strip width and the lateral edges."""
         hz = self._hertz[w]
         a, b = hz.semi_axes(N)
         p0 = hz.max_pressure(N)
@@ -311,10 +338,7 @@ class AnalynContact:
         u = -b + (np.arange(_FALLBACK_STRIPS) + 0.5) * width
         shape = np.sqrt(np.maximum(1.0 - (u / b) ** 2, 0.0))
         t0 = float(self._t_min[w])
-        ts.append(t0 + u); aa.append(a * shape); pp.append(p0 * shape)
-        ww.append(np.full(u.size, width))
-        regions.append((t0 - b, t0 + b))
-        methods.append("hertz")
+        return t0 + u, a * shape, p0 * shape, width, (t0 - b, t0 + b)
 
     def __repr__(self) -> str:
         return (f"AnalynContact({self.geom.n} strips of {self._dt:g} mm, {len(self.wells)} well(s), "
@@ -328,15 +352,17 @@ def _ramp_table(h: np.ndarray, c: np.ndarray | None, dt: float):
     shape (2 or 6, n + 1)."""
     order = np.argsort(h, kind="stable")
     hs = h[order]
-    v = np.full((1 if c is None else 3, h.size), dt)
-    if c is not None:
-        v[1] = c[order] * dt
-        v[2] = v[1] * c[order]
-    cum = np.empty((2 * v.shape[0], h.size + 1))
+    # built in place, the leading 0 column included in the prefix sums: few small array operations
+    cum = np.empty((2 if c is None else 6, h.size + 1))
     cum[:, 0] = 0.0
-    cum[0::2, 1:] = v
-    cum[1::2, 1:] = v * hs
-    np.cumsum(cum[:, 1:], axis=1, out=cum[:, 1:])
+    v = cum[0::2, 1:]
+    v[0] = dt
+    if c is not None:
+        cs = c[order]
+        np.multiply(cs, dt, out=v[1])
+        np.multiply(v[1], cs, out=v[2])
+    np.multiply(v, hs, out=cum[1::2, 1:])
+    np.cumsum(cum, axis=1, out=cum)
     return hs, cum, order
 
 
@@ -359,12 +385,14 @@ def _find_wells(h: np.ndarray, min_prominence: float):
     """
     n = h.size
     dh = h[1:] - h[:-1]
+    i = int(h.argmin())
+    # the usual single well: h falls to its (first) minimum and rises after it
+    if (dh[:i] <= 0.0).all() and (dh[i:] >= 0.0).all():
+        return ((0, n, i),)
     nz = np.flatnonzero(dh)
     rising = dh[nz] > 0.0
     # split right after the last point of each crest (a rise followed by a fall: start of its descent)
     cuts = (nz[1:][rising[:-1] > rising[1:]] + 1).tolist()
-    if not cuts:  # the usual single well
-        return ((0, n, int(np.argmin(h))),)
     while True:
         bounds = [0] + cuts + [n]
         mins = [float(h[bounds[j]:bounds[j + 1]].min()) for j in range(len(bounds) - 1)]

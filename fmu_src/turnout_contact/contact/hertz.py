@@ -236,6 +236,11 @@ def lateral_factor(log_ratio):
     return np.interp(log_ratio, _TABLE_L, _TABLE[1])
 
 
+def longitudinal_factors(log_ratio):
+    """``(eps_x, F_x)`` of :func:`hertz_shape_factors` alone: two table look-ups instead of three."""
+    return np.interp(log_ratio, _TABLE_L, _TABLE[0]), np.interp(log_ratio, _TABLE_L, _TABLE[2])
+
+
 # the longitudinal factor Q = F_x eps_x of a strip (its force is pi/2 E* Q g / eps_y)
 # and its first two derivatives in log(A/B), for a Taylor expansion over strips
 # whose A differs a little from that of the deepest strip

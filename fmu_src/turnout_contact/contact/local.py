@@ -8,6 +8,7 @@ Everything is in the contact tangent plane: ``x`` along the rolling direction,
 from __future__ import annotations
 
 from dataclasses import dataclass
+from operator import mul
 
 import numpy as np
 
@@ -137,6 +138,6 @@ def _quadratic_coefficient(x: list, y: list) -> float:
     u = [v - mean for v in x]
     u2 = [v * v for v in u]
     s2 = sum(u2)
-    mean2, c = s2 / m, sum(a * b for a, b in zip(u2, u)) / s2
+    mean2, c = s2 / m, sum(map(mul, u2, u)) / s2
     q = [a - mean2 - c * b for a, b in zip(u2, u)]
-    return sum(a * b for a, b in zip(q, y)) / sum(a * a for a in q)
+    return sum(map(mul, q, y)) / sum(map(mul, q, q))
