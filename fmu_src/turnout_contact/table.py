@@ -321,9 +321,9 @@ def _reference_patch(lw: ForceLaw) -> tuple[float, float]:
     """Max pressure and area of a candidate at the reference normal force."""
     # inverted from the tabulated law rather than root-found: the build's hot path
     d_ref = max(float(np.interp(_N_REF ** (2.0 / 3.0), lw.force23, lw.approach_mm)), 1e-4)
-    patch = lw.contact.patch(d_ref)
-    ratio = _N_REF / max(float(patch.normal_force_N), 1e-300)
-    return patch.max_pressure_MPa * ratio ** (1.0 / 3.0), patch.area_mm2 * ratio ** (2.0 / 3.0)
+    force, p_max, area = lw.contact.peak_and_area(d_ref)
+    ratio = _N_REF / max(force, 1e-300)
+    return p_max * ratio ** (1.0 / 3.0), area * ratio ** (2.0 / 3.0)
 
 
 def _rigid_all(model, s, y):
