@@ -24,8 +24,7 @@ import numpy as np
 from ..errors import InputError, NoContactError
 from ..validation import check_real, check_real_array
 from ..wheelset import Track, Wheelset, gauge_face_y
-from .candidates import (CandidatePoint, CandidateSettings, _true_run, local_minima,
-                         local_separation)
+from .candidates import CandidatePoint, CandidateSettings, SeparationBasin, _true_run, local_minima
 from .equilibrium import _refine_one, solve_roll
 from .rail_grid import ABSENT_LIMIT, RailCells, RailGridSpec
 from .trace_line import WheelSamples
@@ -198,19 +197,22 @@ class RigidGeometry:
         base = min(g_st, g_sw)
         g_st, g_sw = g_st - base, g_sw - base
         # axle direction x-component; the mirrored opposite side sees the opposite yaw
-        lx = -math.cos(eq.roll[b]) * math.sin(1e-3 * yaw_mrad)
-        cands = []
-        cands += self._candidates("stock", g_stock - base, sec.stock, sec.stock_z, sec.right_offset,
-                                  RX, RY, Zr, self.right_wheel, lx)
+        roll, psi = float(eq.roll[b]), 1e-3 * yaw_mrad
+        lx = -math.cos(roll) * math.sin(psi)
+        # the poses the trace lines were computed at (the opposite one mirrored)
+        right = (RX, RY, Zr, self.right_wheel, (y_mm, roll, psi), drop)
+        left = (LX, LY, Zl, self.left_wheel, (-y_mm, -roll, -psi), drop)
+        cands = self._candidates("stock", g_stock - base, sec.stock, sec.stock_z, sec.right_offset,
+                                 *right, lx)
         if sec.switch is not None:
             cands += self._candidates("switch", g_switch - base, sec.switch, sec.switch_z,
-                                      sec.right_offset, RX, RY, Zr, self.right_wheel, lx)
+                                      sec.right_offset, *right, lx)
         base_l = _refined_min(g_left)
         opp = self._candidates("opposite", g_left - base_l, sec.stock, sec.stock_z, sec.left_offset,
-                               LX, LY, Zl, self.left_wheel, -lx)
+                               *left, -lx)
         cands.sort(key=lambda c: c.gap_mm)
         opp.sort(key=lambda c: c.gap_mm)
-        return RigidContact(s_m=s_m, y_mm=y_mm, yaw_mrad=yaw_mrad, roll_rad=float(eq.roll[b]),
+        return RigidContact(s_m=s_m, y_mm=y_mm, yaw_mrad=yaw_mrad, roll_rad=roll,
                             drop_mm=drop, g_stock_mm=float(g_st), g_switch_mm=float(g_sw),
                             candidates=tuple(cands), opposite=tuple(opp),
                             roll_residual_mm=float(eq.residual[b]))
@@ -233,8 +235,10 @@ class RigidGeometry:
             raise NoContactError(f"{climbed} (contact at wheel y = {wheel.y[i]:.2f} mm, flange tip at "
                                  f"{wheel.y[i_tip]:.2f} mm): no static equilibrium")
 
-    def _candidates(self, rail_name, g, rail, rail_z, offset, X, Y, Z, wheel: WheelSamples, lx: float):
-        """Candidates of one rail; ``lx`` is the axle's X direction component (yaw)."""
+    def _candidates(self, rail_name, g, rail, rail_z, offset, X, Y, Z, wheel: WheelSamples, pose,
+                    drop: float, lx: float):
+        """Candidates of one rail: ``X, Y, Z`` the wheel's trace line at ``pose`` (lateral
+        position, roll, yaw) lowered by ``drop``; ``lx`` the axle's X direction component."""
         st = self.settings
         out = []
         grid_y = self._grid_y
@@ -252,29 +256,25 @@ class RigidGeometry:
             yt = _interp_index(Y, k, u)
             xt = _interp_index(X, k, u)
             y_rail = yt - offset
-            z_rail = float(rail.height(y_rail))
+            z_rail = rail.height_at(y_rail)
             if not math.isfinite(z_rail):
                 # a corner at the very end of the rail: take the nearest sample
-                y_rail = float(np.clip(y_rail, *rail.domain))
-                z_rail = float(rail.height(y_rail))
+                y_min, y_max = rail.domain
+                y_rail = min(max(y_rail, y_min), y_max)
+                z_rail = rail.height_at(y_rail)
             gamma = _common_tangent_angle(rail, y_rail, Y, Z, k)
             # rail curve in the track frame over the candidate's basin; grid_y is
             # increasing: the window [y_lo - 1, y_hi + 1] is one index range
             a = int(grid_y.searchsorted(Y[lo] - offset - 1.0, side="left"))
             b = int(grid_y.searchsorted(Y[hi] - offset + 1.0, side="right"))
-            zs = rail_z[a:b]
-            ys = grid_y[a:b]
-            sel = zs < ABSENT_LIMIT
-            if not sel.all():
-                ys, zs = ys[sel], zs[sel]
-            local = local_separation(Y[lo:hi + 1], Z[lo:hi + 1], wheel.r[lo:hi + 1],
-                                     ys + offset, zs, yt, z_rail, gamma, st)
-            r_roll = float(wheel.radius_mm + wheel.profile.height(yw))
+            basin = SeparationBasin(wheel, slice(lo, hi + 1), pose, drop, grid_y[a:b], rail_z[a:b],
+                                    offset, yt, z_rail, gamma, st)
+            r_roll = wheel.radius_mm + wheel.profile.height_at(yw)
             out.append(CandidatePoint(
                 rail=rail_name, gap_mm=max(gval, 0.0), y_track_mm=yt, z_track_mm=z_rail,
-                y_rail_mm=float(y_rail), z_rail_mm=z_rail, y_wheel_mm=yw, rolling_radius_mm=r_roll,
-                contact_angle_rad=float(gamma), x_offset_mm=xt - (wheel.offset_mm + yw) * lx,
-                local=local))
+                y_rail_mm=y_rail, z_rail_mm=z_rail, y_wheel_mm=yw, rolling_radius_mm=r_roll,
+                contact_angle_rad=gamma, x_offset_mm=xt - (wheel.offset_mm + yw) * lx,
+                local=None, basin=basin))
         return out
 
 
@@ -292,8 +292,7 @@ def _common_tangent_angle(rail, y_rail: float, Y, Z, k: int, probe_mm: float = 0
     step = max(1, int(round(probe_mm / max(abs(float(Y[j + 1]) - y_j), 1e-9))))
     jl, jr = max(j - step, 0), min(j + step, Y.size - 1)
     w_mid = math.atan2(-(float(Z[j + 1]) - float(Z[j - 1])), float(Y[j + 1]) - float(Y[j - 1]))
-    # the three rail slopes in one spline evaluation
-    d = rail.slope(np.array([y_rail - probe_mm, y_rail + probe_mm, y_rail])).tolist()
+    d = [rail.slope_at(y_rail - probe_mm), rail.slope_at(y_rail + probe_mm), rail.slope_at(y_rail)]
     if not all(map(math.isfinite, d)):
         return w_mid
     rl, rr, r_mid = (math.atan(-v) for v in d)

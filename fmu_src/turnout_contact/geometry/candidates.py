@@ -10,17 +10,24 @@ normal contact model.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import InitVar, dataclass, field
 
 import numpy as np
 
 from ..contact.local import LocalGeometry
 from .rail_grid import ABSENT_LIMIT
+from .trace_line import WheelSamples, trace_points
 
 
 @dataclass(frozen=True)
 class CandidatePoint:
-    """One possible contact point between a wheel and a rail (rigid geometry)."""
+    """One possible contact point between a wheel and a rail (rigid geometry).
+
+    ``local``, the separation field for the normal contact model, is either given
+    or sampled from ``basin`` on first access: most candidates (those of the
+    opposite wheel in a sweep, far ones) never need it. Equality, hash and repr
+    go by the point itself, not by its field.
+    """
 
     rail: str                  # 'stock', 'switch' or 'opposite'
     gap_mm: float              # vertical gap at the rigid equilibrium (0: touching)
@@ -32,7 +39,28 @@ class CandidatePoint:
     rolling_radius_mm: float
     contact_angle_rad: float   # atan(-dz/dy) of the surface at the point, rail frame
     x_offset_mm: float         # longitudinal offset from the axle plane (yaw)
-    local: LocalGeometry       # separation field for the normal contact model
+    local: InitVar[LocalGeometry | None]   # separation field, or None to sample it from basin
+    basin: SeparationBasin | None = field(default=None, repr=False, compare=False)
+
+    def __post_init__(self, local):
+        if local is not None:
+            object.__setattr__(self, "local", local)
+        elif self.basin is None:
+            raise TypeError("CandidatePoint needs a separation field: local or basin")
+
+    def __getattr__(self, name):
+        # reached only for attributes not set yet: ``local`` before its first use
+        if name != "local" or self.__dict__.get("basin") is None:
+            raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
+        local = self.basin.separation()
+        object.__setattr__(self, "local", local)
+        object.__setattr__(self, "basin", None)   # its slices are not needed any more
+        return local
+
+    def __getstate__(self):
+        # a pickled candidate carries its field, not the basin (which refers to the wheel)
+        self.local
+        return self.__dict__
 
     @property
     def lateral_curvature(self) -> float:
@@ -61,13 +89,14 @@ def local_minima(g: np.ndarray, prominence: float) -> list[tuple[int, int, int]]
     gp = np.where(present, g, np.inf)
     n = gp.size
     # down[i]: gp falls from i to i + 1; a minimum is entered falling and left not
-    # falling (gp has no NaN, so "not falling" is gp[i] <= gp[i + 1])
+    # falling (gp has no NaN, so "not falling" is gp[i] <= gp[i + 1]); an end point
+    # by its one neighbour
     down = gp[1:] < gp[:-1]
-    is_min = np.empty(n, dtype=bool)
-    is_min[0] = present[0] and not down[0]
-    is_min[1:-1] = down[:-1] > down[1:]
-    is_min[-1] = down[-1]
-    idx = np.flatnonzero(is_min).tolist()
+    idx = [i + 1 for i in np.flatnonzero(down[:-1] > down[1:]).tolist()]
+    if present[0] and not down[0]:
+        idx.insert(0, 0)
+    if down[-1]:
+        idx.append(n - 1)
     if not idx:
         return []
     kept: list[int] = []
@@ -82,17 +111,16 @@ def local_minima(g: np.ndarray, prominence: float) -> list[tuple[int, int, int]]
         kept.append(j)
     absent = np.flatnonzero(~present)
     # the basin stops where the rail ends: the nearest absent points either side
-    cut = np.searchsorted(absent, kept).tolist()
-    absent = absent.tolist()
+    cut = absent.searchsorted(kept).tolist()
     out = []
     for n_k, k in enumerate(kept):
-        lo = 0 if n_k == 0 else int(kept[n_k - 1] + np.argmax(gp[kept[n_k - 1]:k + 1]))
-        hi = n - 1 if n_k == len(kept) - 1 else int(k + np.argmax(gp[k:kept[n_k + 1] + 1]))
+        lo = 0 if n_k == 0 else kept[n_k - 1] + int(gp[kept[n_k - 1]:k + 1].argmax())
+        hi = n - 1 if n_k == len(kept) - 1 else k + int(gp[k:kept[n_k + 1] + 1].argmax())
         c = cut[n_k]
         if c > 0:
-            lo = max(lo, absent[c - 1] + 1)
-        if c < len(absent):
-            hi = min(hi, absent[c] - 1)
+            lo = max(lo, int(absent[c - 1]) + 1)
+        if c < absent.size:
+            hi = min(hi, int(absent[c]) - 1)
         out.append((k, lo, hi))
     return out
 
@@ -177,6 +205,37 @@ def local_separation(wheel_Y, wheel_Z, wheel_r, rail_Y, rail_Z, yc, zc, gamma,
     A /= np.interp(t, tw, wheel_r[wl:wh + 1])
     np.maximum(A, 1e-9, out=A)
     return LocalGeometry.from_samples(t, h[lo:hi + 1].copy(), A)
+
+
+class SeparationBasin:
+    """What ``local_separation`` needs for one candidate, kept until its field is asked for.
+
+    Small on purpose (a cached case keeps it): the wheel's trace line over the
+    basin is recomputed from the pose (``trace_points`` of a slice gives the same
+    values), and the rail heights are a copy of the window, never a view of a
+    cached section; ``grid_y`` is a view of the geometry's own grid. Rail points
+    where the rail is absent are dropped when the field is sampled.
+    """
+
+    __slots__ = ("wheel", "part", "pose", "drop", "grid_y", "rail_z", "offset", "yc", "zc",
+                 "gamma", "settings")
+
+    def __init__(self, wheel: WheelSamples, part: slice, pose: tuple[float, float, float], drop: float,
+                 grid_y, rail_z, offset, yc, zc, gamma, settings):
+        self.wheel, self.part, self.pose, self.drop = wheel, part, pose, drop
+        self.grid_y, self.rail_z, self.offset = grid_y, rail_z.copy(), offset
+        self.yc, self.zc, self.gamma, self.settings = yc, zc, gamma, settings
+
+    def separation(self) -> LocalGeometry:
+        yc, phi, psi = self.pose
+        _, Y, Z = trace_points(self.wheel, [yc], [phi], [psi], self.part)
+        Z += self.drop
+        ys, zs = self.grid_y, self.rail_z
+        sel = zs < ABSENT_LIMIT
+        if not sel.all():
+            ys, zs = ys[sel], zs[sel]
+        return local_separation(Y[0], Z[0], self.wheel.r[self.part], ys + self.offset, zs,
+                                self.yc, self.zc, self.gamma, self.settings)
 
 
 def _tangent_frame(Y, Z, yc, zc, c, s):

@@ -93,6 +93,10 @@ class RailCells:
 
     @classmethod
     def stack(cls, cells_list) -> "RailCells":
+        if len(cells_list) == 1:
+            # a stack of one rail is the rail itself (no copy): ``flat_index`` of a
+            # single rail reads it for every row
+            return cells_list[0]
         out = object.__new__(cls)
         out.base = np.stack([c.base for c in cells_list])
         out.rise = np.stack([c.rise for c in cells_list])

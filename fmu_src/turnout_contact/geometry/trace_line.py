@@ -58,20 +58,23 @@ class WheelSamples:
                    offset_mm=float(offset_mm), profile=profile)
 
 
-def trace_points(wheel: WheelSamples, yc, phi, psi):
+def trace_points(wheel: WheelSamples, yc, phi, psi, part: slice = slice(None)):
     """Trace-line points of the right wheel for a batch of wheelset poses.
 
     ``yc`` (mm), ``phi`` (roll, rad, positive lowers the right wheel) and
     ``psi`` (yaw, rad) are arrays of shape (B,). Returns ``X, Y, Z`` of shape
     (B, m) in the track frame, with the wheelset centre at the height where a
-    level wheelset's taping line is at ``Z = 0``.
+    level wheelset's taping line is at ``Z = 0``. ``part`` picks a slice of the
+    wheel samples: the points are those of the whole trace line, value for value
+    (each is computed from its own sample alone, and the zero-yaw shortcut below
+    gives the general formula's values).
     """
     yc = np.asarray(yc, dtype=float)[:, None]
     phi = np.asarray(phi, dtype=float)[:, None]
     psi = np.asarray(psi, dtype=float)[:, None]
-    s = wheel.s
-    r = wheel.r
-    tan_d = wheel.slope
+    s = wheel.s[part]
+    r = wheel.r[part]
+    tan_d = wheel.slope[part]
     cphi = np.cos(phi)
     if not np.any(psi):
         # zero yaw: the trace line is the rolled profile itself

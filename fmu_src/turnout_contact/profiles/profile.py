@@ -16,6 +16,7 @@ usable (piecewise-continuous) curvature.
 """
 from __future__ import annotations
 
+import bisect
 import math
 
 import numpy as np
@@ -32,7 +33,7 @@ KINDS = ("rail", "wheel")
 class Profile:
     """An immutable sampled profile ``z(y)`` in mm, z positive downward."""
 
-    __slots__ = ("_y", "_z", "_kind", "_name", "_spline", "_d1", "_d2")
+    __slots__ = ("_y", "_z", "_kind", "_name", "_spline", "_d1", "_d2", "_pieces", "_d1_pieces")
 
     def __init__(self, y, z, kind: str = "rail", name: str = ""):
         if kind not in KINDS:
@@ -55,6 +56,9 @@ class Profile:
         self._spline = PchipInterpolator(y, z, extrapolate=False)
         self._d1 = self._spline.derivative(1)
         self._d2 = self._spline.derivative(2)
+        # breakpoints and coefficients for the scalar path (scipy's accessors cost ~1 us each)
+        self._pieces = (self._spline.x, self._spline.c)
+        self._d1_pieces = (self._d1.x, self._d1.c)
 
     # ------------------------------------------------------------------ data
     @property
@@ -96,6 +100,14 @@ class Profile:
     def slope(self, y) -> np.ndarray:
         """``dz/dy`` (NaN outside the domain)."""
         return self._d1(np.asarray(y, dtype=float))
+
+    def height_at(self, y: float) -> float:
+        """``height`` at one point, as a float: the same value, without the array call."""
+        return _ppoly_at(*self._pieces, float(y))
+
+    def slope_at(self, y: float) -> float:
+        """``slope`` at one point, as a float: the same value, without the array call."""
+        return _ppoly_at(*self._d1_pieces, float(y))
 
     def curvature(self, y) -> np.ndarray:
         """Signed curvature ``z'' / (1 + z'^2)^1.5`` in 1/mm.
@@ -167,6 +179,31 @@ class Profile:
 
     def renamed(self, name: str) -> "Profile":
         return self._new(self._y, self._z, name=name)
+
+
+def _ppoly_at(x: np.ndarray, c: np.ndarray, y: float) -> float:
+    """Value at one point of a non-extrapolating scipy PPoly (breakpoints ``x``,
+    coefficients ``c``, highest order first), in plain floats.
+
+    Bit-identical to the array call: the same interval (``x[i] <= y < x[i + 1]``,
+    closed on the right at the last breakpoint, NaN outside) and the same sum,
+    ``c[k-1] + c[k-2] s + c[k-3] s^2 + ...`` accumulated in that order with the
+    powers of ``s`` built by repeated products (scipy's order, not Horner's).
+    Memoryviews read the arrays as floats without copying them.
+    """
+    x = memoryview(x)
+    n = len(x)
+    if not x[0] <= y <= x[n - 1]:   # also NaN
+        return math.nan
+    i = min(bisect.bisect_right(x, y), n - 1) - 1
+    s = y - x[i]
+    c = memoryview(c)
+    res = 0.0
+    z = 1.0
+    for k in range(c.shape[0] - 1, -1, -1):
+        res += c[k, i] * z
+        z *= s
+    return res
 
 
 def _visible_from_above(y: np.ndarray, z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
