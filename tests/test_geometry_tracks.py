@@ -105,3 +105,15 @@ def test_secondary_gap_is_continuous_except_where_the_contact_jumps(panel):
     assert np.max(np.abs(np.diff(d))) < 0.03
     # the switch rail rises relative to the stock rail along the panel
     assert d[0] > 0 > d[-1]
+
+
+def test_separation_fields_are_built_on_first_use_and_equal_the_eager_ones():
+    """A candidate's separation field is computed when a force law first asks for it, once;
+    two geometries give the same field and equal candidates for the same case."""
+    cand = ContactModel().geometry.solve(5.8, 3.0).candidates[0]
+    other = ContactModel().geometry.solve(5.8, 3.0).candidates[0]
+    first = cand.local
+    assert cand.local is first                      # cached
+    assert first.n >= 3 and first.h.min() == 0.0 and np.all(first.A > 0)
+    assert np.array_equal(first.t, other.local.t) and np.array_equal(first.h, other.local.h)
+    assert cand == other and hash(cand) == hash(other)

@@ -96,3 +96,19 @@ def test_samples_are_read_only_and_merged():
     assert list(p.y) == [1.0, 2.0, 3.0] and p.z[1] == pytest.approx(0.3)  # duplicate averaged
     with pytest.raises(ValueError):
         p.y[0] = 5.0
+
+
+@pytest.mark.parametrize("make", [chn60, lma_wheel], ids=["chn60 rail", "lma wheel"])
+def test_scalar_evaluation_is_the_spline_to_the_bit(make):
+    """height_at/slope_at (the geometry's per-point path) give exactly the spline's values,
+    at and either side of every breakpoint, at random points, at the domain ends and outside."""
+    p = make()
+    y0, y1 = p.domain
+    rng = np.random.default_rng(3)
+    ys = np.concatenate([p.y, np.nextafter(p.y, -np.inf), np.nextafter(p.y, np.inf),
+                         rng.uniform(y0 - 2.0, y1 + 2.0, 2000), [y0, y1, np.nan]])
+    for many, one in ((p.height, p.height_at), (p.slope, p.slope_at)):
+        ref = many(ys)
+        got = np.array([one(v) for v in ys.tolist()])
+        assert np.array_equal(ref, got, equal_nan=True)
+    assert np.isnan(p.height_at(y1 + 1e-9)) and np.isnan(p.slope_at(y0 - 1e-9))
