@@ -234,6 +234,7 @@ class SwitchPanelContact(Fmi2Slave):
             if not math.isfinite(v) or (n != "rail_cant" and v <= 0.0):
                 need = "finite" if n == "rail_cant" else "finite and positive"
                 raise _BadInput(f"parameter {n} = {v!r}{_unit_text(n)}: must be {need}")
+        _numpy_kernels_only()
         from turnout_contact.model import ContactModel   # imported late: resources is on sys.path then
         kw = {k: float(getattr(self, n)) * f for k, (n, f) in _MODEL_MAP.items()}
         kw["panel"] = self._resource_path(self.panel)
@@ -420,6 +421,17 @@ class _TableSolver:
             return self.table.solve(s_m, y_mm, load_N, self._K if relative_motion else None)
         return self.model.solve(s_m=s_m, y_mm=y_mm, load_N=load_N, yaw_mrad=yaw_mrad,
                                 relative_motion=relative_motion, opposite_wheel=False)
+
+
+def _numpy_kernels_only() -> None:
+    """The solver's numba kernels (if the host's Python has numba) are not for an FMU:
+    compiling them takes seconds in every new extraction folder, so instances would
+    start slowly. The numpy implementation gives the same results."""
+    try:
+        from turnout_contact import accel
+    except ImportError:     # a solver version without optional kernels
+        return
+    accel.disable()
 
 
 def _unit_text(name: str) -> str:

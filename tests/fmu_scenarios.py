@@ -32,6 +32,12 @@ def simulate(fmu: str, rows, outputs, start_values=None):
     return {name: [float(x) for x in res[name]] for name in ["time"] + names}
 
 
+def numba_after_run(fmu: str, rows):
+    """Whether simulating the FMU imported numba into the host process."""
+    simulate(fmu, rows, ["switch_share"])
+    return {"numba_imported": "numba" in sys.modules}
+
+
 # -- direct library solve ----------------------------------------------------------------
 def reference(solver_parent: str, points, params=None):
     """ContactModel.solve at SI points (y, s, Q, yaw), converted to FMU outputs (SI)."""

@@ -1,0 +1,48 @@
+"""The optional numba kernels: switched by the environment, off inside the FMU."""
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import pytest
+
+from fmu_util import run_fresh, session_fmu
+from turnout_contact import accel
+
+
+def _enabled_in_child(env_value: str | None) -> str:
+    import os
+    env = dict(os.environ)
+    env.pop("TURNOUT_CONTACT_NUMBA", None)
+    if env_value is not None:
+        env["TURNOUT_CONTACT_NUMBA"] = env_value
+    code = "from turnout_contact import accel; print(accel.enabled())"
+    return subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True,
+                          check=True).stdout.strip()
+
+
+def test_environment_variable_switches_the_kernels_off():
+    assert _enabled_in_child("0") == "False"
+    assert _enabled_in_child("off") == "False"
+    expected = str(accel._have_numba())
+    assert _enabled_in_child(None) == expected
+    assert _enabled_in_child("1") == expected
+
+
+def test_disabled_kernels_are_plain_functions(monkeypatch):
+    monkeypatch.setattr(accel, "_enabled", False)
+
+    def f(x):
+        return 2 * x
+
+    assert accel.kernel(f) is f
+    assert not accel.enabled()
+
+
+@pytest.mark.slow
+def test_fmu_never_imports_numba(tmp_path_factory):
+    """Even where the host's Python has numba, the FMU runs the numpy implementation."""
+    pytest.importorskip("numba")
+    fmu = str(session_fmu(tmp_path_factory))
+    rows = [(0.0, 0.0, 5.5, 80e3), (0.5, 0.003, 5.8, 80e3), (1.0, 0.006, 6.1, 80e3)]
+    assert run_fresh("numba_after_run", fmu=fmu, rows=rows) == {"numba_imported": False}
