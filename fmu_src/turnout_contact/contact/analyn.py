@@ -51,6 +51,7 @@ import math
 import numpy as np
 from scipy.optimize import brentq
 
+from .. import accel
 from ..errors import InputError, NoContactError
 from ..validation import check_positive, check_real, check_real_array
 from .hertz import (HertzContact, combined_modulus, lateral_factor,
@@ -117,6 +118,7 @@ class AnalynContact:
         self._hertz = [self._fallback(im) for im in i_min]
         self._kappa = np.array([np.inf if hz is None else hz.approach_coefficient for hz in self._hertz])
         self._has_hertz = np.isfinite(self._kappa)
+        self._kdata = None  # the numba kernels' view of the tables, built on their first use
 
     def _per_strip(self, values: np.ndarray) -> np.ndarray:
         """Per-well values (along the last axis) repeated over each well's strips; one well: as
@@ -138,6 +140,9 @@ class AnalynContact:
     def _state(self, delta: np.ndarray, full: bool = False):
         """Per-well quantities for approaches ``delta`` (1-D): the force (nd, nw), or with ``full``
         a dict of what :meth:`patch` needs."""
+        if not full and accel.enabled():
+            from . import _kernels
+            return _kernels.well_forces(np.ascontiguousarray(delta), *self._kernel_data())
         d = delta[:, None] - self._hmin                      # (nd, nw) penetration depth
         pos = d > 0.0
         dc = np.where(pos, d, 1.0)                           # (entries without penetration are masked out)
@@ -274,10 +279,38 @@ class AnalynContact:
     def peak_and_area(self, delta) -> tuple[float, float, float]:
         """``(normal_force_N, max_pressure_MPa, area_mm2)`` of :meth:`patch` at approach ``delta``
         (mm), without building the patch (its edges, its sorted strips): what a sweep row needs."""
-        st, wells = self._contact_strips(check_real("delta", delta))
+        delta = check_real("delta", delta)
+        if accel.enabled():
+            from . import _kernels
+            return _kernels.peak_and_area(delta, self._A, *self._kernel_data())
+        st, wells = self._contact_strips(delta)
         p_max = max((float(p0.max()) for _, _, _, p0, _, _, _ in wells if p0.size), default=0.0)
         area = sum(float(np.sum(2.0 * a * width)) for _, _, a, _, width, _, _ in wells)
         return float(st["force"].sum()), p_max, area
+
+    def _kernel_data(self) -> tuple:
+        """The arguments of the ``_kernels`` functions that follow the approach (and A): the wells'
+        tables concatenated, their bounds and scalars (see there). ``_kernels`` is imported where
+        used: it imports this module's constants."""
+        if self._kdata is None:
+            from . import _kernels as K
+            mode = K.UNIFORM if self._uniform_A else K.TAYLOR if self._taylor_A else K.GENERAL
+            wf = np.zeros((len(self.wells), 7))
+            wf[:, K.HMIN], wf[:, K.LOGA0], wf[:, K.KAPPA] = self._hmin, self._logA0, self._kappa
+            wf[:, K.HAS_HERTZ] = self._has_hertz
+            for w, hz in enumerate(self._hertz):
+                if hz is not None:
+                    wf[w, K.ALPHA], wf[w, K.M1], wf[w, K.MAJOR_X] = hz._alpha, hz.m1, hz.major_along_x
+            wi = np.array([(lo, hi) for lo, hi, _ in self.wells], dtype=np.int64)
+            if self._single:
+                hs, cum = self._ramps[0]
+            else:
+                hs = np.concatenate([hs for hs, _ in self._ramps])
+                cum = np.concatenate([cum for _, cum in self._ramps], axis=1)
+            order = np.zeros(0, dtype=np.intp) if self._orders is None else np.concatenate(self._orders)
+            self._kdata = (mode, wi, wf, hs, cum, order, self._c, self._h_rel, self._dt, self.min_strips,
+                           self.E_star, K.TABLES)
+        return self._kdata
 
     def _contact_strips(self, delta: float):
         """The state of :meth:`_state` at one approach and the strips of each well in contact,
