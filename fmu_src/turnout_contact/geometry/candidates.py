@@ -14,6 +14,7 @@ from dataclasses import InitVar, dataclass, field
 
 import numpy as np
 
+from .. import accel
 from ..contact.local import LocalGeometry
 from .rail_grid import ABSENT_LIMIT
 from .trace_line import WheelSamples, trace_points
@@ -234,8 +235,11 @@ class SeparationBasin:
         sel = zs < ABSENT_LIMIT
         if not sel.all():
             ys, zs = ys[sel], zs[sel]
-        return local_separation(Y[0], Z[0], self.wheel.r[self.part], ys + self.offset, zs,
-                                self.yc, self.zc, self.gamma, self.settings)
+        sample = local_separation
+        if accel.enabled():
+            from ._kernels import local_separation as sample
+        return sample(Y[0], Z[0], self.wheel.r[self.part], ys + self.offset, zs,
+                      self.yc, self.zc, self.gamma, self.settings)
 
 
 def _tangent_frame(Y, Z, yc, zc, c, s):

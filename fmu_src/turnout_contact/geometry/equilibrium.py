@@ -14,6 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .. import accel
 from .rail_grid import ABSENT_LIMIT, RailCells, RailGridSpec
 from .trace_line import WheelSamples, trace_points
 
@@ -133,6 +134,10 @@ def solve_roll(right_wheel: WheelSamples, left_wheel: WheelSamples, grid: RailGr
     ``rail_rows[b]``. The left side is evaluated in the mirrored track: pose
     ``(-y, -roll, -yaw)``.
     """
+    if accel.enabled():
+        from ._kernels import solve_roll as compiled
+        return compiled(right_wheel, left_wheel, grid, right_rail, right_offset, left_rail, left_offset,
+                        rail_rows, yc, psi, tol_mm, max_iter)
     yc = np.asarray(yc, dtype=float)
     psi = np.asarray(psi, dtype=float)
     B = yc.size
