@@ -112,3 +112,107 @@ def test_kernels_give_hertz_for_elliptic_cases(ratio):
     assert force == pytest.approx(N, rel=0.01)
     assert p_max == pytest.approx(hz.max_pressure(N), rel=0.01)
     assert area == pytest.approx(hz.area(N), rel=0.01)
+
+
+# ----------------------------------------------------------- set-up kernel
+def assert_same_setup(geom: LocalGeometry, **kw):
+    """The set-up kernel gives the numpy path's wells, tables and fallbacks exactly, packed as
+    ``_kernel_data`` packs the numpy ones."""
+    accel._enabled = False
+    try:
+        ref = AnalynContact(geom, **kw)
+        ref_data = ref._kernel_data()
+    finally:
+        accel._enabled = True
+    fast = AnalynContact(geom, **kw)
+    assert fast.wells == ref.wells
+    assert (fast._single, fast._sizes, fast._uniform_A, fast._taylor_A) == \
+        (ref._single, ref._sizes, ref._uniform_A, ref._taylor_A)
+    for name in ("_hmin", "_t_min", "_h_rel", "_c", "_logA0", "_kappa", "_has_hertz"):
+        assert np.array_equal(getattr(fast, name), getattr(ref, name)), name
+    for (hs, cum), (hs_ref, cum_ref) in zip(fast._ramps, ref._ramps, strict=True):
+        assert np.array_equal(hs, hs_ref) and np.array_equal(cum, cum_ref)
+    if ref._orders is None:
+        assert fast._orders is None
+    else:
+        for o, o_ref in zip(fast._orders, ref._orders, strict=True):
+            assert np.array_equal(o, o_ref)
+    for x, y in zip(fast._kdata, ref_data, strict=True):
+        if isinstance(y, np.ndarray):
+            assert x.dtype == y.dtype and x.shape == y.shape and np.array_equal(x, y)
+        else:
+            assert x == y
+    return fast
+
+
+def plateau_and_ridge_geometries():
+    t = np.linspace(-5.0, 5.0, 101)
+    yield "one well", LocalGeometry(t, t**2 / 900, A_WHEEL), 1
+    yield "two wells", LocalGeometry(t, np.minimum((t - 2) ** 2, (t + 2) ** 2 + 0.01) / 800, A_WHEEL), 2
+    three = np.minimum(np.minimum((t - 3) ** 2, t**2 + 0.003), (t + 3) ** 2 + 0.001) / 100
+    yield "three wells", LocalGeometry(t, three, A_WHEEL * np.exp(0.05 * t)), 3
+    flat = np.maximum(np.abs(t) - 1.0, 0.0) ** 2 / 100                 # flat bottom: ties in the sort
+    yield "plateau bottom", LocalGeometry(t, flat, A_WHEEL), 1
+    crest = np.minimum((t - 2) ** 2, (t + 2) ** 2) / 800
+    crest[48:53] = crest[50]                                           # a plateau on the crest
+    yield "plateau crest", LocalGeometry(t, crest, A_WHEEL * (1 + 0.2 * np.sin(t))), 2
+    low = np.minimum((t - 0.3) ** 2, (t + 0.3) ** 2) / 900             # ridge below the prominence
+    yield "low ridge", LocalGeometry(t, low, A_WHEEL), 1
+    ripple = t**2 / 900
+    ripple[[30, 32, 70]] += 5e-5                                       # ripples below the prominence
+    yield "ripples", LocalGeometry(t, ripple, A_WHEEL * np.exp(0.2 * t)), 1
+    yield "terraces", LocalGeometry(t, np.round(t**2 / 900, 4), A_WHEEL), 1   # many plateaus
+    yield "monotone", LocalGeometry(t, np.exp(t / 3), A_WHEEL), 1
+
+
+@pytest.mark.parametrize("name, geom, n_wells", list(plateau_and_ridge_geometries()),
+                         ids=[g[0] for g in plateau_and_ridge_geometries()])
+def test_setup_kernel_on_synthetic_fields(kernels, name, geom, n_wells):
+    fast = assert_same_setup(geom)
+    assert len(fast.wells) == n_wells
+    check_contact(kernels, fast)
+    assert_same_setup(geom, min_prominence_mm=0.0)
+    assert_same_setup(geom, min_prominence_mm=1.0, min_strips=9)
+
+
+@pytest.mark.parametrize("geom", list(synthetic_geometries()), ids=lambda g: f"{g.n}")
+def test_setup_kernel_on_test_fields(geom):
+    assert_same_setup(geom)
+
+
+def test_setup_kernel_on_real_fields():
+    modes = set()
+    for local in candidates(ContactModel()):
+        fast = assert_same_setup(local)
+        modes.add((fast._kdata[0], len(fast.wells) > 1))
+    assert len(modes) >= 2
+
+
+def test_stable_argsort():
+    from turnout_contact.contact._kernels import stable_argsort
+    rng = np.random.default_rng(3)
+    for n in (1, 2, 3, 5, 8, 33, 200):
+        for _ in range(50):
+            for a in (rng.integers(0, 4, n).astype(float), rng.random(n),
+                      np.round((np.arange(n) - rng.integers(n)) ** 2 / 7.0)):
+                assert np.array_equal(stable_argsort(a), np.argsort(a, kind="stable"))
+
+
+def test_force_law_contact_matches_public_constructor():
+    from turnout_contact.load_sharing import ForceLaw
+    cand = ContactModel().geometry.solve(5.6, 2.0).candidates[0]
+    for _ in range(2):  # the second law takes the validated-material path
+        law = ForceLaw.of(cand, 206000.0, 0.3)
+        ref = AnalynContact(cand.local, E=206000.0, nu=0.3)
+        assert law.contact.E_star == ref.E_star and law.contact.wells == ref.wells
+        assert np.array_equal(law.contact.force(APPROACHES), ref.force(APPROACHES))
+
+
+def test_force_law_still_validates_the_material():
+    from turnout_contact.errors import InputError
+    from turnout_contact.load_sharing import ForceLaw
+    cand = ContactModel().geometry.solve(5.6, 2.0).candidates[0]
+    for E, nu in ((-1.0, 0.3), (206000.0, 0.5), (206000.0, np.nan)):
+        for _ in range(2):
+            with pytest.raises(InputError):
+                ForceLaw.of(cand, E, nu).contact

@@ -21,11 +21,11 @@ def check_real(name: str, value, lo: float | None = None, hi: float | None = Non
         raise InputError(name, value, "is NaN")
     if math.isinf(v):
         raise InputError(name, value, "is infinite")
-    rng = _range_text(lo, hi, lo_open, hi_open)
+    # (the range text only for the message: building it costs more than the checks)
     if lo is not None and (v < lo or (lo_open and v == lo)):
-        raise InputError(name, value, "is below the valid range", rng)
+        raise InputError(name, value, "is below the valid range", _range_text(lo, hi, lo_open, hi_open))
     if hi is not None and (v > hi or (hi_open and v == hi)):
-        raise InputError(name, value, "is above the valid range", rng)
+        raise InputError(name, value, "is above the valid range", _range_text(lo, hi, lo_open, hi_open))
     return v
 
 

@@ -202,3 +202,227 @@ def _hertz_peak_and_area(N, alpha, m1, major_along_x):
         p_max = max(p_max, p0 * shape)
         area += 2.0 * (a * shape) * width
     return p_max, area
+
+
+# ----------------------------------------------------------------- set-up
+@kernel
+def _segment_argmin(h, lo, hi):
+    """``lo + np.argmin(h[lo:hi])``: the first smallest value."""
+    best = lo
+    for i in range(lo + 1, hi):
+        if h[i] < h[best]:
+            best = i
+    return best
+
+
+@kernel
+def stable_argsort(a):
+    """``np.argsort(a, kind="stable")``: a natural merge sort (runs that do not decrease, and
+    strictly decreasing runs reversed, merged pairwise), a few passes over a well's h, which
+    falls to its bottom and rises after it (two runs)."""
+    n = a.size
+    idx = np.empty(n, dtype=np.intp)
+    starts = np.empty(n + 1, dtype=np.int64)
+    nr = 0
+    i = 0
+    while i < n:
+        starts[nr] = i
+        nr += 1
+        j = i + 1
+        if j < n and a[j] < a[i]:  # strictly decreasing (no ties): reversed, it stays stable
+            while j + 1 < n and a[j + 1] < a[j]:
+                j += 1
+            j += 1
+            for k in range(i, j):
+                idx[k] = i + j - 1 - k
+        else:
+            while j < n and a[j] >= a[j - 1]:
+                j += 1
+            for k in range(i, j):
+                idx[k] = k
+        i = j
+    starts[nr] = n
+    buf = np.empty(n, dtype=np.intp)
+    while nr > 1:
+        new_nr = 0
+        for r in range(0, nr, 2):
+            lo = starts[r]
+            hi = starts[min(r + 2, nr)]
+            mid = starts[r + 1] if r + 1 < nr else hi
+            p, q, k = lo, mid, lo
+            while p < mid and q < hi:
+                if a[idx[q]] < a[idx[p]]:  # ties from the left run first: stable
+                    buf[k] = idx[q]
+                    q += 1
+                else:
+                    buf[k] = idx[p]
+                    p += 1
+                k += 1
+            while p < mid:
+                buf[k] = idx[p]
+                p += 1
+                k += 1
+            while q < hi:
+                buf[k] = idx[q]
+                q += 1
+                k += 1
+            starts[new_nr] = lo
+            new_nr += 1
+        starts[new_nr] = n
+        nr = new_nr
+        idx, buf = buf, idx
+    return idx
+
+
+@kernel
+def find_wells(h, min_prominence):
+    """``_find_wells`` as arrays: the wells' bounds (n_wells, 2) and their minima (n_wells,)."""
+    n = h.size
+    i = _segment_argmin(h, 0, n)
+    single = True
+    for k in range(n - 1):
+        dh = h[k + 1] - h[k]
+        if (k < i and dh > 0.0) or (k >= i and dh < 0.0):
+            single = False
+            break
+    if single:
+        wi = np.empty((1, 2), dtype=np.int64)
+        wi[0, 0], wi[0, 1] = 0, n
+        i_min = np.empty(1, dtype=np.int64)
+        i_min[0] = i
+        return wi, i_min
+    # cuts right after each crest: a rise followed (across plateaus) by a fall
+    cuts = np.empty(n + 1, dtype=np.int64)
+    nc = 0
+    prev = 0  # sign of the last non-zero step: 1 rising, -1 falling, 0 none yet
+    for k in range(n - 1):
+        dh = h[k + 1] - h[k]
+        if dh == 0.0:
+            continue
+        rising = 1 if dh > 0.0 else -1
+        if prev == 1 and rising == -1:
+            cuts[nc] = k + 1
+            nc += 1
+        prev = rising
+    mins = np.empty(n + 1)
+    while True:
+        # bounds 0, cuts[:nc], n; segment j is [bound j, bound j+1)
+        for j in range(nc + 1):
+            lo = 0 if j == 0 else cuts[j - 1]
+            hi = n if j == nc else cuts[j]
+            m = h[lo]
+            for q in range(lo + 1, hi):
+                if h[q] < m:
+                    m = h[q]
+            mins[j] = m
+        weakest, weakest_k = np.inf, -1
+        for k in range(nc):
+            prom = h[cuts[k] - 1] - max(mins[k], mins[k + 1])
+            if prom < weakest:
+                weakest, weakest_k = prom, k
+        if weakest_k < 0 or weakest >= min_prominence:
+            break
+        for k in range(weakest_k, nc - 1):
+            cuts[k] = cuts[k + 1]
+        nc -= 1
+    wi = np.empty((nc + 1, 2), dtype=np.int64)
+    i_min = np.empty(nc + 1, dtype=np.int64)
+    for j in range(nc + 1):
+        lo = 0 if j == 0 else cuts[j - 1]
+        hi = n if j == nc else cuts[j]
+        wi[j, 0], wi[j, 1] = lo, hi
+        i_min[j] = _segment_argmin(h, lo, hi)
+    return wi, i_min
+
+
+@kernel
+def _quadratic_at(t, h, i, points):
+    """``LocalGeometry.lateral_curvature_at_min(i, points)`` (``local._quadratic_coefficient``,
+    its sums in the same order)."""
+    n = t.size
+    half = max(1, points // 2)
+    lo = max(0, i - half)
+    hi = min(n, lo + 2 * half + 1)
+    lo = max(0, hi - (2 * half + 1))
+    m = hi - lo
+    x = np.empty(m)
+    y = np.empty(m)
+    for k in range(m):
+        x[k] = t[lo + k] - t[i]
+        y[k] = h[lo + k] - h[i]
+    total = 0.0
+    for k in range(m):
+        total += x[k]
+    mean = total / m
+    u = x - mean  # elementwise: the same as the list of differences
+    s2, s3 = 0.0, 0.0
+    for k in range(m):
+        s2 += u[k] * u[k]
+    for k in range(m):
+        s3 += (u[k] * u[k]) * u[k]
+    mean2, c = s2 / m, s3 / s2
+    num, den = 0.0, 0.0
+    for k in range(m):
+        q = u[k] * u[k] - mean2 - c * u[k]
+        num += q * y[k]
+    for k in range(m):
+        q = u[k] * u[k] - mean2 - c * u[k]
+        den += q * q
+    return num / den
+
+
+@kernel
+def setup(h, t, A, logA, dt, min_prominence, taylor_limit):
+    """Everything ``AnalynContact.__init__`` derives from the separation field, in the packed
+    layout of the kernels above: ``(mode, wi, i_min, wf, hs, cum, order, c, h_rel, B)`` with wf's
+    HMIN and LOGA0 columns filled (the Hertz ones zero) and B the lateral curvature of h at each
+    well's minimum (``lateral_curvature_at_min``). logA is ``np.log(A)`` (numpy's logarithm: the
+    same values as the numpy path)."""
+    n = h.size
+    wi, i_min = find_wells(h, min_prominence)
+    nw = wi.shape[0]
+    wf = np.zeros((nw, 7))
+    h_rel = np.empty(n)
+    c = np.empty(n)
+    uniform = True
+    c_max = 0.0
+    for w in range(nw):
+        hmin, logA0 = h[i_min[w]], logA[i_min[w]]
+        wf[w, HMIN], wf[w, LOGA0] = hmin, logA0
+        for i in range(wi[w, 0], wi[w, 1]):
+            h_rel[i] = h[i] - hmin
+            c[i] = logA[i] - logA0
+            c_max = max(c_max, abs(c[i]))
+            if A[i] != A[0]:
+                uniform = False
+    mode = UNIFORM if uniform else TAYLOR if c_max <= taylor_limit else GENERAL
+    rows = 6 if mode == TAYLOR else 2
+    hs = np.empty(n)
+    cum = np.empty((rows, n + nw))
+    order = np.empty(n if mode == GENERAL else 0, dtype=np.intp)
+    for w in range(nw):
+        lo, hi = wi[w, 0], wi[w, 1]
+        o = stable_argsort(h_rel[lo:hi])  # as _ramp_table's
+        if mode == GENERAL:
+            order[lo:hi] = o
+        base = lo + w  # the well's leading 0 column
+        for r in range(rows):
+            cum[r, base] = 0.0
+        for j in range(hi - lo):
+            i = lo + o[j]
+            x = h_rel[i]
+            hs[lo + j] = x
+            col = base + j + 1
+            cum[0, col] = cum[0, col - 1] + dt
+            cum[1, col] = cum[1, col - 1] + dt * x
+            if rows == 6:
+                v1 = c[i] * dt
+                v2 = v1 * c[i]
+                cum[2, col] = cum[2, col - 1] + v1
+                cum[3, col] = cum[3, col - 1] + v1 * x
+                cum[4, col] = cum[4, col - 1] + v2
+                cum[5, col] = cum[5, col - 1] + v2 * x
+    B = np.empty(nw)
+    for w in range(nw):
+        B[w] = _quadratic_at(t, h, i_min[w], 5)
+    return mode, wi, i_min, wf, hs, cum, order, c, h_rel, B

@@ -83,16 +83,33 @@ class AnalynContact:
                  min_strips: int = MIN_STRIPS, min_prominence_mm: float = MIN_PROMINENCE_MM):
         if not isinstance(geom, LocalGeometry):
             raise InputError("geom", type(geom).__name__, "expected a LocalGeometry")
-        self.geom = geom
-        self.E = float(E)
-        self.nu = float(nu)
-        self.E_star = combined_modulus(E, nu)
-        self.min_strips = int(check_positive("min_strips", min_strips))
+        E_star = combined_modulus(E, nu)
+        min_strips = int(check_positive("min_strips", min_strips))
         prominence = check_real("min_prominence_mm", min_prominence_mm, lo=0.0)
+        self._setup(geom, float(E), float(nu), E_star, min_strips, prominence)
 
-        h, t = geom.h, geom.t
+    @classmethod
+    def _checked_inputs(cls, geom: LocalGeometry, E: float, nu: float, E_star: float) -> "AnalynContact":
+        """For callers whose material is already validated (``ForceLaw``: E and nu as floats,
+        ``E_star = combined_modulus(E, nu)``), with the default strip settings: the checks of the
+        public constructor cost a good part of the set-up."""
+        self = object.__new__(cls)
+        self._setup(geom, E, nu, E_star, MIN_STRIPS, MIN_PROMINENCE_MM)
+        return self
+
+    def _setup(self, geom: LocalGeometry, E: float, nu: float, E_star: float, min_strips: int,
+               prominence: float) -> None:
+        self.geom = geom
+        self.E, self.nu, self.E_star = E, nu, E_star
+        self.min_strips = min_strips
+        h, t, A = geom.h, geom.t, geom.A
         self._h = h
-        self._dt = geom.dt
+        self._A = A
+        self._dt = dt = float((t[-1] - t[0]) / (t.size - 1))  # geom.dt
+        if accel.enabled():
+            self._setup_kernel(geom, prominence)
+            return
+        self._kdata = None  # the numba kernels' view of the tables, built on their first use
         self.wells = _find_wells(h, prominence)  # ((lo, hi_exclusive, i_min), ...)
         self._single = len(self.wells) == 1
         self._sizes = [hi - lo for lo, hi, _ in self.wells]
@@ -100,35 +117,73 @@ class AnalynContact:
         self._hmin = h[i_min]
         self._t_min = t[i_min]
         self._h_rel = h - self._per_strip(self._hmin)
-        self._A = geom.A
-        logA = np.log(geom.A)
+        logA = np.log(A)
         self._logA0 = logA[i_min]
         self._c = logA - self._per_strip(self._logA0)    # log(A(t)/A0), A0 at the well's deepest strip
-        self._uniform_A = geom.has_uniform_A
+        self._uniform_A = bool((A == A[0]).all())        # geom.has_uniform_A
         # strips whose A differs from the deepest strip's by less than a factor e^0.5 use a Taylor
         # expansion of the longitudinal factor (3 strip sums instead of a per-strip table look-up)
         self._taylor_A = not self._uniform_A and bool(np.abs(self._c).max() <= TAYLOR_LOG_A_LIMIT)
         c = self._c if self._taylor_A else None
-        tables = [_ramp_table(self._h_rel[lo:hi], None if c is None else c[lo:hi], self._dt)
+        tables = [_ramp_table(self._h_rel[lo:hi], None if c is None else c[lo:hi], dt)
                   for lo, hi, _ in self.wells]
         self._ramps = [(hs, cum) for hs, cum, _ in tables]
         # only the general branch needs the sorted order (kept once per contact law: memory)
         self._orders = None if self._uniform_A or self._taylor_A else [order for _, _, order in tables]
 
-        self._hertz = [self._fallback(im) for im in i_min]
+        self._hertz = [self._fallback(im, geom.lateral_curvature_at_min(im)) for im in i_min]
         self._kappa = np.array([np.inf if hz is None else hz.approach_coefficient for hz in self._hertz])
         self._has_hertz = np.isfinite(self._kappa)
-        self._kdata = None  # the numba kernels' view of the tables, built on their first use
+
+    def _setup_kernel(self, geom: LocalGeometry, prominence: float) -> None:
+        """The set-up of the numpy path by ``_kernels.setup``, straight into the packed layout of
+        ``_kernel_data``; the numpy path's per-well tables are views of it (``patch`` uses them)."""
+        K = _kernels_module()
+        t = geom.t
+        mode, wi, i_min, wf, hs, cum, order, c, h_rel, B = K.setup(
+            self._h, t, self._A, np.log(self._A), self._dt, prominence, TAYLOR_LOG_A_LIMIT)
+        general = mode == K.GENERAL
+        if wi.shape[0] == 1:  # the usual single well: its tables are the whole arrays
+            im = int(i_min[0])
+            self.wells = ((0, t.size, im),)
+            self._single = True
+            self._sizes = [t.size]
+            self._ramps = [(hs, cum)]
+            self._orders = [order] if general else None
+            self._hertz = [self._fallback(im, float(B[0]))]
+        else:
+            wells = wi.tolist()
+            i_min_list = i_min.tolist()
+            self.wells = tuple((lo, hi, im) for (lo, hi), im in zip(wells, i_min_list))
+            self._single = False
+            self._sizes = [hi - lo for lo, hi in wells]
+            self._ramps = [(hs[lo:hi], cum[:, lo + w:hi + w + 1]) for w, (lo, hi) in enumerate(wells)]
+            self._orders = [order[lo:hi] for lo, hi in wells] if general else None
+            self._hertz = [self._fallback(im, b) for im, b in zip(i_min_list, B.tolist())]
+        self._hmin = wf[:, K.HMIN]
+        self._logA0 = wf[:, K.LOGA0]
+        self._t_min = t[i_min]
+        self._h_rel, self._c = h_rel, c
+        self._uniform_A, self._taylor_A = mode == K.UNIFORM, mode == K.TAYLOR
+        for w, hz in enumerate(self._hertz):
+            if hz is None:
+                wf[w, K.KAPPA] = np.inf
+            else:
+                wf[w, K.KAPPA], wf[w, K.HAS_HERTZ] = hz._kappa, 1.0
+                wf[w, K.ALPHA], wf[w, K.M1], wf[w, K.MAJOR_X] = hz._alpha, hz.m1, hz.major_along_x
+        self._kappa = wf[:, K.KAPPA]
+        self._has_hertz = np.isfinite(self._kappa)
+        self._kdata = (mode, wi, wf, hs, cum, order, c, h_rel, self._dt, self.min_strips, self.E_star, K.TABLES)
 
     def _per_strip(self, values: np.ndarray) -> np.ndarray:
         """Per-well values (along the last axis) repeated over each well's strips; one well: as
         they are, to broadcast (the same values, without the copy)."""
         return values if self._single else np.repeat(values, self._sizes, axis=-1)
 
-    def _fallback(self, im: int) -> HertzContact | None:
+    def _fallback(self, im: int, B: float) -> HertzContact | None:
         """The Hertz contact of the well with its minimum at strip im, from the local curvatures
-        there; None where h is not convex there or the curvatures are too extreme for Hertz."""
-        B = self.geom.lateral_curvature_at_min(im)
+        there (B: ``geom.lateral_curvature_at_min(im)``); None where h is not convex there or the
+        curvatures are too extreme for Hertz."""
         if not B > 0.0:
             return None
         try:
@@ -376,6 +431,18 @@ class AnalynContact:
     def __repr__(self) -> str:
         return (f"AnalynContact({self.geom.n} strips of {self._dt:g} mm, {len(self.wells)} well(s), "
                 f"E={self.E:g}, nu={self.nu:g})")
+
+
+def _kernels_module():
+    """The ``_kernels`` module (imported on first use: it imports this module's constants)."""
+    global _KERNELS
+    if _KERNELS is None:
+        from . import _kernels
+        _KERNELS = _kernels
+    return _KERNELS
+
+
+_KERNELS = None
 
 
 def _ramp_table(h: np.ndarray, c: np.ndarray | None, dt: float):

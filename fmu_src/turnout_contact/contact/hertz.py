@@ -21,6 +21,7 @@ K itself is ``ellipkm1(m1)``, exact as ``m1 -> 0`` (long thin ellipses).
 from __future__ import annotations
 
 import math
+from bisect import bisect_left
 
 import numpy as np
 from scipy.optimize import brentq
@@ -71,9 +72,11 @@ def solve_aspect(ratio: float) -> float:
     if target >= _LOG_RHO[0]:  # beyond the factor table: a bracketed root
         return math.exp(brentq(f, math.log(_M1_MIN), _LOG_M1[0], xtol=1e-15, rtol=1e-15, maxiter=200))
     # seeded from the table (linear in its cell, ~1e-6 off), secant steps converge in 2-3 evaluations
-    j = int(np.searchsorted(_TABLE_L, -target))  # its first half is -_LOG_RHO, increasing
-    slope = (_LOG_M1[j] - _LOG_M1[j - 1]) / (_LOG_RHO[j] - _LOG_RHO[j - 1])
-    s0 = _LOG_M1[j - 1] + slope * (target - _LOG_RHO[j - 1])
+    # (np.searchsorted(_TABLE_L, -target), on plain floats: numpy scalars cost more than the search)
+    j = bisect_left(_TABLE_L_LIST, -target)  # its first half is -_LOG_RHO, increasing
+    log_m1, log_rho = _LOG_M1_LIST, _LOG_RHO_LIST
+    slope = (log_m1[j] - log_m1[j - 1]) / (log_rho[j] - log_rho[j - 1])
+    s0 = log_m1[j - 1] + slope * (target - log_rho[j - 1])
     f0 = f(s0)
     s1 = min(s0 - slope * f0, 0.0)
     for _ in range(8):
@@ -215,6 +218,7 @@ def _build_factor_table():
 
 
 _TABLE_L, _TABLE = _build_factor_table()
+_TABLE_L_LIST, _LOG_M1_LIST, _LOG_RHO_LIST = _TABLE_L.tolist(), _LOG_M1.tolist(), _LOG_RHO.tolist()
 #: range of log(A/B) covered by the table; beyond it values are clamped
 TABLE_LOG_RATIO_LIMIT = float(_TABLE_L[-1])
 
