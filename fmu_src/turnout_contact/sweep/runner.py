@@ -7,7 +7,7 @@ from pathlib import Path
 
 from .process_runner import default_workers, run_on_processes
 from .progress import progress_bar
-from .solve_chunk import solve_chunk
+from .solve_chunk import solve_chunk, warm_up
 from .spec import SweepSpec
 from .store import ChunkStore, NoStore
 from .table import columns_of, have_parquet, normalised, write_csv, write_parquet
@@ -59,6 +59,10 @@ def run_sweep(spec: SweepSpec, out=None, scheduler: str | None = None, workers: 
             store.save(chunk.key, rows)
             done[chunk.index] = rows
 
+        if todo and scheduler in ("processes", "local") and client is None:
+            # workers forked or started here find the numba kernels compiled (in memory or
+            # in the disk cache) instead of each compiling them for seconds
+            warm_up(todo[0])
         if todo and scheduler == "processes" and client is None:
             run_on_processes(todo, workers, lambda c, rows: (finished(c, rows), bar.update(c.n_rows)))
         elif todo and (scheduler or client is not None):

@@ -27,6 +27,19 @@ def model_for(model_items: tuple):
     return m
 
 
+def warm_up(chunk: Chunk) -> None:
+    """Solve the chunk's first case here and forget the result: builds its model and, with
+    numba, compiles the kernels once (a bad case or model is left for the chunk to report)."""
+    from .. import accel
+    if not accel.enabled():
+        return
+    try:
+        model_for(chunk.model).solve(chunk.s[0], chunk.y[0], chunk.load[0], yaw_mrad=chunk.yaw[0],
+                                     relative_motion=chunk.modes[0], opposite_wheel=False)
+    except Exception:  # noqa: BLE001 - reported by solve_chunk in its rows
+        pass
+
+
 def solve_chunk(chunk: Chunk, progress=None) -> list[dict]:
     """Rows of the chunk: for each case (s, y, load, yaw in grid order) one row per mode.
 
