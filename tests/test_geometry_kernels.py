@@ -120,3 +120,27 @@ def test_interp_kernel_is_np_interp(monkeypatch):
     # beyond both ends, on the samples themselves, and between them
     x = np.sort(np.concatenate([rng.uniform(xp[0] - 1.0, xp[-1] + 1.0, 500), xp[::7], xp[[0, -1]]]))
     assert np.array_equal(_interp(x, xp, fp), np.interp(x, xp, fp))
+
+
+@pytest.mark.parametrize("kwargs", [{}, {"plain_rail": "60e1", "wheel": "s1002"}], ids=["panel", "plain"])
+def test_compiled_case_matches_numpy_dense(monkeypatch, kwargs):
+    """The compiled ``_case`` (minima, basins, refinement, spline values, contact angle,
+    rail checks) over a dense lateral sweep into flange contact and climbing, with yaw."""
+    s, y = (a.ravel() for a in np.meshgrid([0.2, 5.4, 6.0], np.round(np.arange(-12.0, 22.01, 0.7), 6),
+                                           indexing="ij"))
+    cases = [(a, b, yaw) for a, b in zip(s, y) for yaw in (0.0, 12.0, -15.0)]
+    fast, ref = _both(monkeypatch, kwargs, lambda m: _solve_each(m, cases))
+    assert any(isinstance(r[0], type) for r in ref)
+    _compare(fast, ref)
+
+
+def test_ppoly_kernel_is_height_at(monkeypatch):
+    monkeypatch.setattr(accel, "_enabled", True)
+    from turnout_contact.geometry._kernels import _ppoly
+    model = ContactModel()
+    rail = model.geometry.section(5.5).stock
+    x, c = rail._pieces
+    y0, y1 = rail.domain
+    for y in np.concatenate([np.linspace(y0 - 1.0, y1 + 1.0, 777), rail.y[::5], [y0, y1]]):
+        a, b = _ppoly(x, c, float(y)), rail.height_at(float(y))
+        assert a == b or (np.isnan(a) and np.isnan(b))

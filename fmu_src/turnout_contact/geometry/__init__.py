@@ -21,6 +21,7 @@ from functools import lru_cache
 
 import numpy as np
 
+from .. import accel
 from ..errors import InputError, NoContactError
 from ..validation import check_real, check_real_array
 from ..wheelset import Track, Wheelset, gauge_face_y
@@ -86,6 +87,7 @@ class _Section:
     envelope_cells: RailCells   # upper envelope of stock and switch rail
     right_offset: float   # track Y of the panel-side rail frame origin
     left_offset: float    # track Y' (mirrored) of the opposite rail frame origin
+    kernel_args: tuple | None = None   # its arrays as the compiled ``_case`` takes them
 
 
 class RigidGeometry:
@@ -180,6 +182,8 @@ class RigidGeometry:
             raise NoContactError(
                 f"no rigid equilibrium at s = {s_m:g} m, y = {y_mm:g} mm, yaw = {yaw_mrad:g} mrad "
                 f"(roll iteration left a residual of {eq.residual[b]:.3g} mm)")
+        if accel.enabled():
+            return self._case_compiled(b, sec, s_m, y_mm, yaw_mrad, eq, drop)
         RX, RY, RZ = eq.right[b]
         LX, LY, LZ = eq.left[b]
         Zr = RZ + drop
@@ -219,21 +223,99 @@ class RigidGeometry:
 
     def _check_on_rail(self, g_a, g_b, wheel: WheelSamples, side, s_m, y_mm, Y):
         i_tip = self._flange_tip[id(wheel)]
-        climbed = f"{side} wheel flange has climbed past its tip at s = {s_m:g} m, y = {y_mm:g} mm"
         # the flange tip past the running edge (gauge/2 in the track frame): the wheel has
         # climbed over the rail; any "contact" found beyond that is a wheel through the rail
         past = Y[i_tip] - 0.5 * self.track.gauge_mm
         if past > 0.0:
-            raise NoContactError(f"{climbed} (the flange tip is {past:.2f} mm past the running edge): "
-                                 "no static equilibrium")
+            self._rail_error(1, i_tip, wheel, side, s_m, y_mm, Y)
         g = g_a if g_b is None else np.minimum(g_a, g_b)
         i = int(np.argmin(g))
         if g[i] >= ABSENT_LIMIT or i == 0 or i == g.size - 1:
+            self._rail_error(2, i, wheel, side, s_m, y_mm, Y)
+        if i <= i_tip:
+            self._rail_error(3, i, wheel, side, s_m, y_mm, Y)
+
+    def _rail_error(self, code: int, i: int, wheel: WheelSamples, side, s_m, y_mm, Y):
+        """Raise the ``_check_on_rail`` failure ``code`` (1 flange tip past the running edge,
+        2 off the rail, 3 contact on the flange's back) with the minimum at sample ``i``."""
+        i_tip = self._flange_tip[id(wheel)]
+        climbed = f"{side} wheel flange has climbed past its tip at s = {s_m:g} m, y = {y_mm:g} mm"
+        if code == 1:
+            past = Y[i_tip] - 0.5 * self.track.gauge_mm
+            raise NoContactError(f"{climbed} (the flange tip is {past:.2f} mm past the running edge): "
+                                 "no static equilibrium")
+        if code == 2:
             raise NoContactError(
                 f"{side} wheel is off its rail at s = {s_m:g} m, y = {y_mm:g} mm: no contact within the wheel profile")
-        if i <= i_tip:
-            raise NoContactError(f"{climbed} (contact at wheel y = {wheel.y[i]:.2f} mm, flange tip at "
-                                 f"{wheel.y[i_tip]:.2f} mm): no static equilibrium")
+        raise NoContactError(f"{climbed} (contact at wheel y = {wheel.y[i]:.2f} mm, flange tip at "
+                             f"{wheel.y[i_tip]:.2f} mm): no static equilibrium")
+
+    # ------------------------------------------------------ compiled case
+    def _kernel_args(self, sec: _Section) -> tuple:
+        """The section's and wheels' arrays as ``_kernels._case`` takes them (kept per section)."""
+        if sec.kernel_args is None:
+            def rail(p):
+                x, c = p._pieces
+                dx, dc = p._d1_pieces
+                lo, hi = p.domain
+                return ((np.ascontiguousarray(x), np.ascontiguousarray(c)),
+                        (np.ascontiguousarray(dx), np.ascontiguousarray(dc)), lo, hi)
+
+            def wheel(w):
+                x, c = w.profile._pieces
+                return (w.y, w.radius_mm, w.offset_mm, (np.ascontiguousarray(x), np.ascontiguousarray(c)))
+
+            def cells(c):
+                return (c.base, c.rise, c.open_ends)
+
+            st = self.settings
+            stock = rail(sec.stock)
+            g = self.grid
+            sec.kernel_args = (
+                (g.y0, g.dy, g.n), self._grid_y, cells(sec.stock_cells), cells(sec.switch_cells),
+                sec.switch is not None, sec.right_offset, sec.left_offset, 0.5 * self.track.gauge_mm,
+                wheel(self.right_wheel), wheel(self.left_wheel),
+                self._flange_tip[id(self.right_wheel)], self._flange_tip[id(self.left_wheel)],
+                stock, stock if sec.switch is None else rail(sec.switch),
+                (st.max_gap_mm, st.prominence_mm, st.separation_cap_mm, 0.15))
+        return sec.kernel_args
+
+    def _case_compiled(self, b, sec: _Section, s_m, y_mm, yaw_mrad, eq, drop) -> RigidContact:
+        """``_case`` with its numbers from ``_kernels._case`` (the same values)."""
+        from ._kernels import _case
+        RX, RY, RZ = eq.right[b]
+        LX, LY, LZ = eq.left[b]
+        roll, psi = float(eq.roll[b]), 1e-3 * yaw_mrad
+        lx = -math.cos(roll) * math.sin(psi)
+        (grid, grid_y, stock_cells, switch_cells, has_switch, r_off, l_off, half_gauge,
+         r_wheel, l_wheel, r_tip, l_tip, stock, switch, st) = self._kernel_args(sec)
+        err, i, g_st, g_sw, F, I, n_panel, n = _case(
+            RX, RY, RZ, LX, LY, LZ, drop, grid, grid_y, stock_cells, switch_cells, has_switch,
+            r_off, l_off, half_gauge, r_wheel, l_wheel, r_tip, l_tip, stock, switch, lx, st)
+        if err:
+            if err <= 3:
+                self._rail_error(err, i, self.right_wheel, "panel-side", s_m, y_mm, RY)
+            self._rail_error(err - 3, i, self.left_wheel, "opposite", s_m, y_mm, LY)
+        settings = self.settings
+        poses = ((self.right_wheel, (y_mm, roll, psi), r_off), (self.left_wheel, (-y_mm, -roll, -psi), l_off))
+        rails = (("stock", sec.stock_z, 0), ("switch", sec.switch_z, 0), ("opposite", sec.stock_z, 1))
+        cands, opp = [], []
+        for (gap, yt, z_rail, y_rail, yw, r_roll, gamma, x_off), (rail, lo, hi, a, b_) in zip(
+                F[:n].tolist(), I[:n].tolist()):
+            name, rail_z, side = rails[rail]
+            wheel, pose, offset = poses[side]
+            basin = SeparationBasin(wheel, slice(lo, hi + 1), pose, drop, grid_y[a:b_], rail_z[a:b_],
+                                    offset, yt, z_rail, gamma, settings)
+            (opp if side else cands).append(CandidatePoint(
+                rail=name, gap_mm=gap, y_track_mm=yt, z_track_mm=z_rail,
+                y_rail_mm=y_rail, z_rail_mm=z_rail, y_wheel_mm=yw, rolling_radius_mm=r_roll,
+                contact_angle_rad=gamma, x_offset_mm=x_off, local=None, basin=basin))
+        cands.sort(key=lambda c: c.gap_mm)
+        opp.sort(key=lambda c: c.gap_mm)
+        return RigidContact(s_m=s_m, y_mm=y_mm, yaw_mrad=yaw_mrad, roll_rad=roll,
+                            drop_mm=drop, g_stock_mm=g_st, g_switch_mm=g_sw,
+                            candidates=tuple(cands), opposite=tuple(opp),
+                            roll_residual_mm=float(eq.residual[b]))
 
     def _candidates(self, rail_name, g, rail, rail_z, offset, X, Y, Z, wheel: WheelSamples, pose,
                     drop: float, lx: float):

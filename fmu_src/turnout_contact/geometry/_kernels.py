@@ -21,7 +21,7 @@ from .. import accel
 from ..contact.local import LocalGeometry
 from .candidates import local_separation as _numpy_local_separation
 from .equilibrium import STEP_TOLERANCE_MM, Equilibrium, _refine_one
-from .rail_grid import ABSENT, RailCells, RailGridSpec
+from .rail_grid import ABSENT, ABSENT_LIMIT, RailCells, RailGridSpec
 from .trace_line import WheelSamples, trace_points
 
 _refine = accel.kernel(_refine_one)
@@ -67,6 +67,30 @@ def _side_min(wheel, cells, grid, yc, phi, psi, off, g):
 
 
 @accel.kernel
+def _trace(wheel, yc, phi, psi, lo, hi, X, Y, Z):
+    """``trace_points`` of one pose for wheel samples ``lo:hi``, written to ``X, Y, Z``."""
+    s, r, tan_d, r0 = wheel
+    cphi = math.cos(phi)
+    sphi = math.sin(phi)
+    if psi == 0.0:
+        for j in range(lo, hi):
+            X[j - lo] = 0.0
+            Y[j - lo] = s[j] * cphi + yc - r[j] * sphi
+            Z[j - lo] = s[j] * sphi + -r0 + r[j] * cphi
+        return
+    lx = -cphi * math.sin(psi)
+    ly = cphi * math.cos(psi)
+    lx2 = lx * lx
+    den = 1.0 - lx2
+    for j in range(lo, hi):
+        t = tan_d[j]
+        m = math.sqrt(max(1.0 - lx2 * (1.0 + t * t), 0.0))
+        X[j - lo] = s[j] * lx + lx * r[j] * t
+        Y[j - lo] = yc + s[j] * ly - r[j] * (lx2 * ly * t + sphi * m) / den
+        Z[j - lo] = -r0 + s[j] * sphi - r[j] * (lx2 * sphi * t - ly * m) / den
+
+
+@accel.kernel
 def _roll_batch(right, right_cells, right_off, left, left_cells, left_off, grid,
                 rows, yc, psi, slope_guess, tol, max_iter):
     """Roll of each case and the two sides' refined minima there (``solve_roll``'s loop,
@@ -76,6 +100,8 @@ def _roll_batch(right, right_cells, right_off, left, left_cells, left_off, grid,
     g_right = np.empty(B)
     g_left = np.empty(B)
     g = np.empty(max(right[0].size, left[0].size))
+    RX, RY, RZ = np.empty((B, right[0].size)), np.empty((B, right[0].size)), np.empty((B, right[0].size))
+    LX, LY, LZ = np.empty((B, left[0].size)), np.empty((B, left[0].size)), np.empty((B, left[0].size))
     r_base, r_rise, r_open = right_cells
     l_base, l_rise, l_open = left_cells
     for b in range(B):
@@ -116,7 +142,10 @@ def _roll_batch(right, right_cells, right_off, left, left_cells, left_off, grid,
         phi_out[b] = phi
         g_right[b] = gr
         g_left[b] = gl
-    return phi_out, g_right, g_left
+        # the trace lines at the final roll (trace_points' values)
+        _trace(right, yc[b], phi, psi[b], 0, right[0].size, RX[b], RY[b], RZ[b])
+        _trace(left, -yc[b], -phi, -psi[b], 0, left[0].size, LX[b], LY[b], LZ[b])
+    return phi_out, g_right, g_left, RX, RY, RZ, LX, LY, LZ
 
 
 def _wheel(w: WheelSamples):
@@ -135,15 +164,13 @@ def solve_roll(right_wheel: WheelSamples, left_wheel: WheelSamples, grid: RailGr
     """``equilibrium.solve_roll`` with the iteration compiled (same arguments, same result)."""
     yc = np.ascontiguousarray(yc, dtype=float)
     psi = np.ascontiguousarray(psi, dtype=float)
-    phi, g_right, g_left = _roll_batch(
+    phi, g_right, g_left, RX, RY, RZ, LX, LY, LZ = _roll_batch(
         _wheel(right_wheel), _cells(right_rail), np.ascontiguousarray(right_offset, dtype=float),
         _wheel(left_wheel), _cells(left_rail), np.ascontiguousarray(left_offset, dtype=float),
         (grid.y0, grid.dy, grid.n),
         np.ascontiguousarray(rail_rows, dtype=np.int64), yc, psi,
         -(right_wheel.offset_mm + left_wheel.offset_mm), float(tol_mm), int(max_iter))
     # the trace lines at the final roll: the values the iteration last evaluated there
-    RX, RY, RZ = trace_points(right_wheel, yc, phi, psi)
-    LX, LY, LZ = trace_points(left_wheel, -yc, -phi, -psi)
     h = g_right - g_left
     return Equilibrium(roll=phi, drop=0.5 * (g_right + g_left),
                        right=list(zip(RX, RY, RZ)), left=list(zip(LX, LY, LZ)),
@@ -266,3 +293,349 @@ def local_separation(wheel_Y, wheel_Z, wheel_r, rail_Y, rail_Z, yc, zc, gamma, s
     if not t.size:
         return _numpy_local_separation(wheel_Y, wheel_Z, wheel_r, rail_Y, rail_Z, yc, zc, gamma, settings)
     return LocalGeometry.from_samples(t, h, A)
+
+
+@accel.kernel
+def _basin_separation(wheel, lo, hi, yc, phi, psi, drop, grid_y, rail_z, offset, ycc, zc, gamma,
+                      dt, half, cap):
+    """``SeparationBasin.separation``'s ``(t, h, A)``: the basin's trace line (wheel samples
+    ``lo:hi``) at the pose, lowered by ``drop``, against the present rail points."""
+    m = hi - lo
+    X, Y, Z = np.empty(m), np.empty(m), np.empty(m)
+    _trace(wheel, yc, phi, psi, lo, hi, X, Y, Z)
+    for j in range(m):
+        Z[j] += drop
+    k = 0
+    for j in range(rail_z.size):
+        if rail_z[j] < ABSENT_LIMIT:
+            k += 1
+    ys, zs = np.empty(k), np.empty(k)
+    k = 0
+    for j in range(rail_z.size):
+        if rail_z[j] < ABSENT_LIMIT:
+            ys[k] = grid_y[j] + offset
+            zs[k] = rail_z[j]
+            k += 1
+    return _separation(Y, Z, wheel[1][lo:hi], ys, zs, ycc, zc, gamma, dt, half, cap)
+
+
+def basin_separation(basin) -> LocalGeometry | None:
+    """``basin.separation()`` compiled; None where the numpy code must decide (it raises)."""
+    part, st = basin.part, basin.settings
+    yc, phi, psi = basin.pose
+    t, h, A = _basin_separation(_wheel(basin.wheel), part.start, part.stop, float(yc), float(phi), float(psi),
+                                float(basin.drop), basin.grid_y, basin.rail_z, float(basin.offset),
+                                float(basin.yc), float(basin.zc), float(basin.gamma),
+                                st.strip_width_mm, st.half_range_mm, st.separation_cap_mm)
+    if not t.size:
+        return None
+    return LocalGeometry.from_samples(t, h, A)
+
+
+# ------------------------------------------------------------- candidates of a case
+@accel.kernel
+def _ppoly(x, c, y):
+    """``profile._ppoly_at``: a non-extrapolating PPoly at one point (scipy's sum order)."""
+    n = x.size
+    if not (x[0] <= y and y <= x[n - 1]):   # also NaN
+        return np.nan
+    # bisect_right
+    a, b = 0, n
+    while a < b:
+        mid = (a + b) // 2
+        if y < x[mid]:
+            b = mid
+        else:
+            a = mid + 1
+    i = min(a, n - 1) - 1
+    s = y - x[i]
+    res = 0.0
+    z = 1.0
+    for k in range(c.shape[0] - 1, -1, -1):
+        res += c[k, i] * z
+        z *= s
+    return res
+
+
+@accel.kernel
+def _gaps(cells, grid, Y, off, Z, drop, out):
+    """``grid.interpolate(cells, Y - off) - (Z + drop)`` into ``out``."""
+    base, rise, open_ends = cells
+    y0, dy, n = grid
+    for j in range(Y.size):
+        u = Y[j] - off - y0
+        u /= dy
+        i = min(max(int(u), 0), n - 2)
+        z = rise[i] * (u - i) + base[i]
+        if open_ends and (u < 0.0 or u > n - 1):
+            z = ABSENT
+        out[j] = z - (Z[j] + drop)
+
+
+@accel.kernel
+def _refined_min(g):
+    """``geometry._refined_min``."""
+    i = 0
+    for j in range(g.size):
+        if g[j] < g[i]:
+            i = j
+    if g[i] >= ABSENT_LIMIT:
+        return np.inf
+    return _refine(g, i)[1]
+
+
+@accel.kernel
+def _rail_check(g_a, g_b, both, i_tip, Y, half_gauge):
+    """``_check_on_rail``'s tests: 0 on the rail, 1 flange tip past the running edge, 2 off
+    the rail, 3 climbed; and the index of the minimum."""
+    if Y[i_tip] - half_gauge > 0.0:
+        return 1, i_tip
+    i = 0
+    gi = g_a[0] if not both else min(g_a[0], g_b[0])
+    for j in range(g_a.size):
+        v = g_a[j] if not both else min(g_a[j], g_b[j])
+        if v < gi:
+            i, gi = j, v
+    if gi >= ABSENT_LIMIT or i == 0 or i == g_a.size - 1:
+        return 2, i
+    if i <= i_tip:
+        return 3, i
+    return 0, i
+
+
+@accel.kernel
+def _minima(g, prominence, ks, los, his):
+    """``candidates.local_minima`` into ``ks, los, his``; returns how many."""
+    n = g.size
+    gp = np.empty(n)
+    for i in range(n):
+        gp[i] = g[i] if g[i] < ABSENT_LIMIT else np.inf
+    idx = np.empty(n, dtype=np.int64)
+    cnt = 0
+    if g[0] < ABSENT_LIMIT and not gp[1] < gp[0]:
+        idx[cnt] = 0
+        cnt += 1
+    for i in range(n - 2):
+        if gp[i + 1] < gp[i] and not gp[i + 2] < gp[i + 1]:
+            idx[cnt] = i + 1
+            cnt += 1
+    if gp[n - 1] < gp[n - 2]:
+        idx[cnt] = n - 1
+        cnt += 1
+    nk = 0
+    for q in range(cnt):
+        j = idx[q]
+        if nk > 0:
+            k = ks[nk - 1]
+            barrier = gp[k]
+            for p in range(k + 1, j + 1):
+                if gp[p] > barrier:
+                    barrier = gp[p]
+            if barrier - max(gp[k], gp[j]) < prominence:
+                if gp[j] < gp[k]:
+                    ks[nk - 1] = j
+                continue
+        ks[nk] = j
+        nk += 1
+    for q in range(nk):
+        k = ks[q]
+        if q == 0:
+            lo = 0
+        else:
+            lo = ks[q - 1]
+            for p in range(ks[q - 1] + 1, k + 1):
+                if gp[p] > gp[lo]:
+                    lo = p
+        if q == nk - 1:
+            hi = n - 1
+        else:
+            hi = k
+            for p in range(k + 1, ks[q + 1] + 1):
+                if gp[p] > gp[hi]:
+                    hi = p
+        # the basin stops where the rail ends: the nearest absent points either side
+        for p in range(k - 1, -1, -1):
+            if not g[p] < ABSENT_LIMIT:
+                lo = max(lo, p + 1)
+                break
+        for p in range(k, n):
+            if not g[p] < ABSENT_LIMIT:
+                hi = min(hi, p - 1)
+                break
+        los[q] = lo
+        his[q] = hi
+    return nk
+
+
+@accel.kernel
+def _interp_index(a, k, u):
+    """``geometry._interp_index``."""
+    j = k + u
+    n = a.size
+    if j <= 0.0:
+        return a[0]
+    if j >= n - 1:
+        return a[n - 1]
+    i = int(math.floor(j))
+    return (a[i + 1] - a[i]) * (j - i) + a[i]
+
+
+@accel.kernel
+def _round_half_even(v):
+    f = math.floor(v)
+    d = v - f
+    if d > 0.5 or (d == 0.5 and f % 2.0 == 1.0):
+        f += 1.0
+    return int(f)
+
+
+@accel.kernel
+def _tangent_angle(slope, y_rail, Y, Z, k, probe):
+    """``geometry._common_tangent_angle`` (``slope``: the rail's derivative pieces)."""
+    sx, sc = slope
+    j = min(max(k, 2), Y.size - 3)
+    y_j, z_j = Y[j], Z[j]
+    step = max(1, _round_half_even(probe / max(abs(Y[j + 1] - y_j), 1e-9)))
+    jl, jr = max(j - step, 0), min(j + step, Y.size - 1)
+    w_mid = math.atan2(-(Z[j + 1] - Z[j - 1]), Y[j + 1] - Y[j - 1])
+    d0 = _ppoly(sx, sc, y_rail - probe)
+    d1 = _ppoly(sx, sc, y_rail + probe)
+    d2 = _ppoly(sx, sc, y_rail)
+    if not (np.isfinite(d0) and np.isfinite(d1) and np.isfinite(d2)):
+        return w_mid
+    rl, rr, r_mid = math.atan(-d0), math.atan(-d1), math.atan(-d2)
+    wl = math.atan2(-(z_j - Z[jl]), y_j - Y[jl])
+    wr = math.atan2(-(Z[jr] - z_j), Y[jr] - y_j)
+    if abs(rr - rl) <= abs(wr - wl):
+        return r_mid
+    return w_mid
+
+
+@accel.kernel
+def _rail_candidates(g, X, Y, Z, wheel, rail, offset, grid_y, lx, st, F, I, n):
+    """``RigidGeometry._candidates``' numbers, appended to rows ``n, ...`` of ``F`` (floats:
+    gap, y_track, z_rail, y_rail, y_wheel, rolling radius, contact angle, x offset) and
+    ``I`` (rail, basin lo, hi, rail window a, b); returns the new row count and tables."""
+    wy, w_r0, w_off, w_pieces = wheel
+    pieces, slope, dom_lo, dom_hi = rail
+    max_gap, prominence, cap, probe = st
+    basin_rise = 2.0 * cap + 0.5
+    ks = np.empty(g.size, dtype=np.int64)
+    los = np.empty(g.size, dtype=np.int64)
+    his = np.empty(g.size, dtype=np.int64)
+    nk = _minima(g, prominence, ks, los, his)
+    for q in range(nk):
+        k, lo, hi = ks[q], los[q], his[q]
+        g_k = g[k]
+        if g_k > max_gap:
+            continue
+        # _true_run(g[lo:hi + 1] - g_k <= basin_rise, k - lo)
+        a = k
+        while a > lo and g[a - 1] - g_k <= basin_rise:
+            a -= 1
+        b = k
+        while b < hi and g[b + 1] - g_k <= basin_rise:
+            b += 1
+        lo, hi = a, b
+        u, gval = _refine(g, k)
+        yw = _interp_index(wy, k, u)
+        yt = _interp_index(Y, k, u)
+        xt = _interp_index(X, k, u)
+        y_rail = yt - offset
+        z_rail = _ppoly(pieces[0], pieces[1], y_rail)
+        if not np.isfinite(z_rail):
+            y_rail = min(max(y_rail, dom_lo), dom_hi)
+            z_rail = _ppoly(pieces[0], pieces[1], y_rail)
+        gamma = _tangent_angle(slope, y_rail, Y, Z, k, probe)
+        # searchsorted left / right
+        va = Y[lo] - offset - 1.0
+        wa, wb = 0, grid_y.size
+        while wa < wb:
+            mid = (wa + wb) // 2
+            if grid_y[mid] < va:
+                wa = mid + 1
+            else:
+                wb = mid
+        vb = Y[hi] - offset + 1.0
+        ra, rb = 0, grid_y.size
+        while ra < rb:
+            mid = (ra + rb) // 2
+            if vb < grid_y[mid]:
+                rb = mid
+            else:
+                ra = mid + 1
+        if n == F.shape[0]:
+            F2 = np.empty((2 * n, F.shape[1]))
+            I2 = np.empty((2 * n, I.shape[1]), dtype=np.int64)
+            F2[:n] = F
+            I2[:n] = I
+            F, I = F2, I2
+        F[n, 0] = gval if not gval < 0.0 else 0.0   # max(gval, 0.0)
+        F[n, 1] = yt
+        F[n, 2] = z_rail
+        F[n, 3] = y_rail
+        F[n, 4] = yw
+        F[n, 5] = w_r0 + _ppoly(w_pieces[0], w_pieces[1], yw)
+        F[n, 6] = gamma
+        F[n, 7] = xt - (w_off + yw) * lx
+        I[n, 0] = -1   # the caller's
+        I[n, 1] = lo
+        I[n, 2] = hi
+        I[n, 3] = wa
+        I[n, 4] = ra
+        n += 1
+    return n, F, I
+
+
+@accel.kernel
+def _case(RX, RY, RZ, LX, LY, LZ, drop, grid, grid_y, stock_cells, switch_cells, has_switch,
+          right_off, left_off, half_gauge, right_wheel, left_wheel, right_tip, left_tip, stock, switch,
+          lx, st):
+    """Everything of ``RigidGeometry._case`` after the convergence test but the objects:
+    ``(error, index, g_st, g_sw, F, I, n_panel, n)``. ``error`` is 0, or the
+    ``_check_on_rail`` failure (``_rail_check``'s code; +3 for the opposite side) at
+    wheel sample ``index``."""
+    m = RY.size
+    g_stock, g_switch, g_left = np.empty(m), np.empty(m), np.empty(LY.size)
+    _gaps(stock_cells, grid, RY, right_off, RZ, drop, g_stock)
+    _gaps(switch_cells, grid, RY, right_off, RZ, drop, g_switch)
+    _gaps(stock_cells, grid, LY, left_off, LZ, drop, g_left)
+    F = np.empty((8, 8))
+    I = np.empty((8, 5), dtype=np.int64)
+    code, i = _rail_check(g_stock, g_switch, True, right_tip, RY, half_gauge)
+    if code:
+        return code, i, 0.0, 0.0, F, I, 0, 0
+    code, i = _rail_check(g_left, g_left, False, left_tip, LY, half_gauge)
+    if code:
+        return code + 3, i, 0.0, 0.0, F, I, 0, 0
+    g_st = _refined_min(g_stock)
+    g_sw = _refined_min(g_switch) if has_switch else np.inf
+    base = min(g_st, g_sw)
+    base_l = _refined_min(g_left)
+    Zr = np.empty(m)
+    for j in range(m):
+        Zr[j] = RZ[j] + drop
+        g_stock[j] -= base
+        g_switch[j] -= base
+    Zl = np.empty(LY.size)
+    for j in range(LY.size):
+        Zl[j] = LZ[j] + drop
+        g_left[j] -= base_l
+    # one call site for the three rails (one compiled form)
+    n = F.shape[0] - 8   # 0, typed as a plain integer (a literal 0 compiles a second form)
+    n_panel = n
+    for rail_id in range(3):
+        if rail_id == 0:
+            g, X, Y, Z, wheel, rail, off, l = g_stock, RX, RY, Zr, right_wheel, stock, right_off, lx
+        elif rail_id == 1:
+            g, X, Y, Z, wheel, rail, off, l = g_switch, RX, RY, Zr, right_wheel, switch, right_off, lx
+        else:
+            g, X, Y, Z, wheel, rail, off, l = g_left, LX, LY, Zl, left_wheel, stock, left_off, -lx
+            n_panel = n
+        if rail_id == 1 and not has_switch:
+            continue
+        n0 = n
+        n, F, I = _rail_candidates(g, X, Y, Z, wheel, rail, off, grid_y, l, st, F, I, n)
+        for q in range(n0, n):
+            I[q, 0] = rail_id
+    return 0, i, g_st - base, g_sw - base, F, I, n_panel, n

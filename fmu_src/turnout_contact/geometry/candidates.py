@@ -228,6 +228,11 @@ class SeparationBasin:
         self.yc, self.zc, self.gamma, self.settings = yc, zc, gamma, settings
 
     def separation(self) -> LocalGeometry:
+        if accel.enabled():
+            from ._kernels import basin_separation
+            local = basin_separation(self)
+            if local is not None:
+                return local
         yc, phi, psi = self.pose
         _, Y, Z = trace_points(self.wheel, [yc], [phi], [psi], self.part)
         Z += self.drop
@@ -235,10 +240,7 @@ class SeparationBasin:
         sel = zs < ABSENT_LIMIT
         if not sel.all():
             ys, zs = ys[sel], zs[sel]
-        sample = local_separation
-        if accel.enabled():
-            from ._kernels import local_separation as sample
-        return sample(Y[0], Z[0], self.wheel.r[self.part], ys + self.offset, zs,
+        return local_separation(Y[0], Z[0], self.wheel.r[self.part], ys + self.offset, zs,
                       self.yc, self.zc, self.gamma, self.settings)
 
 
