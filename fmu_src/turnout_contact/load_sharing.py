@@ -23,6 +23,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.optimize import brentq
 
+from . import accel
 from .contact.analyn import AnalynContact
 from .contact.patch import ContactPatch
 from .geometry.candidates import CandidatePoint
@@ -203,11 +204,13 @@ class LoadShare:
         return float(sum(c.vertical_force_N for c in self.contacts if c.rail == rail))
 
 
-def _shared(law: ForceLaw, closure: float) -> SharedContact:
+def _shared(law: ForceLaw, closure: float, N: float | None = None) -> SharedContact:
+    """The share of ``law`` at vertical closure ``closure``; its normal force ``N`` if known."""
     c = law._cos
     closure = float(closure)
     dn = max(closure * c, 0.0)
-    N = law.normal_force_scalar(dn)
+    if N is None:
+        N = law.normal_force_scalar(dn)
     s = math.sin(law.candidate.contact_angle_rad)
     return SharedContact(law=law, closure_v_mm=float(closure), normal_approach_mm=dn,
                          normal_force_N=N, vertical_force_N=N * c, lateral_force_N=N * s)
@@ -250,6 +253,10 @@ def share_load(laws: list[ForceLaw], load_N: float, stock_stiffness_N_per_mm: fl
     """
     if not laws:
         raise ValueError("no contact candidates to carry the load")
+    if load_N > 0.0 and accel.enabled():
+        share = _compiled_share(laws, load_N, stock_stiffness_N_per_mm, rel_tol)
+        if share is not None:
+            return share
     moving = [law for law in laws if law.candidate.rail != "switch"]
     fixed = [law for law in laws if law.candidate.rail == "switch"]
     g_m = [float(law.candidate.gap_mm) for law in moving]
@@ -300,3 +307,58 @@ def share_load(laws: list[ForceLaw], load_N: float, stock_stiffness_N_per_mm: fl
         contacts.append(_shared(law, d - g))
     return LoadShare(approach_mm=float(d), stock_deflection_mm=float(w), contacts=tuple(contacts),
                      load_N=float(load_N))
+
+
+def _compiled_share(laws: list[ForceLaw], load_N: float, K: float | None, rel_tol: float) -> LoadShare | None:
+    """``share_load`` for a positive load through the numba root find (``_sharing_kernels``);
+    ``None`` where that finds no root: the Python path then runs, and raises its error."""
+    S = _kernels_module()
+    load = float(load_N)
+    out = np.empty((2, len(laws)))
+    while True:
+        info, a, f = _packed(laws)
+        if info is None:
+            return None
+        status, x, w, d, need = S.share(load, float(K) if K else 0.0, float(rel_tol), info, a, f, out)
+        if status != S.NEED:
+            break
+        laws[need]._build()  # reached by the root find: as the Python path would
+    if status != S.OK:
+        return None
+    closure, normal = out.tolist()
+    moving = [i for i, law in enumerate(laws) if law.candidate.rail != "switch"]
+    fixed = [i for i, law in enumerate(laws) if law.candidate.rail == "switch"]
+    contacts = tuple(_shared(laws[i], closure[i], normal[i]) for i in moving + fixed)
+    return LoadShare(approach_mm=d, stock_deflection_mm=w, contacts=contacts, load_N=load)
+
+
+def _packed(laws: list[ForceLaw]):
+    """``(info, a, f)`` of ``_sharing_kernels``, the built laws' tables concatenated;
+    ``(None, None, None)`` when a table's two columns differ in length."""
+    rows, a_parts, f_parts = [], [], []
+    start = 0
+    for law in laws:
+        size = 0
+        if law._a is not None:
+            size = len(law._approach)
+            if len(law._f23) != size:
+                return None, None, None
+            a_parts.append(law._approach)
+            f_parts.append(law._f23)
+        rows.append((float(law.candidate.gap_mm), law._cos, law.candidate.rail != "switch", start, size))
+        start += size
+    if not a_parts:
+        return np.array(rows, dtype=float), np.empty(0), np.empty(0)
+    return np.array(rows, dtype=float), np.concatenate(a_parts), np.concatenate(f_parts)
+
+
+def _kernels_module():
+    """The ``_sharing_kernels`` module (imported on first use: numba's import is slow)."""
+    global _KERNELS
+    if _KERNELS is None:
+        from . import _sharing_kernels
+        _KERNELS = _sharing_kernels
+    return _KERNELS
+
+
+_KERNELS = None
