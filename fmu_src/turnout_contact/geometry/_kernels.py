@@ -334,20 +334,26 @@ def basin_separation(basin) -> LocalGeometry | None:
 
 # ------------------------------------------------------------- candidates of a case
 @accel.kernel
+def _bisect(x, v, right):
+    """Insertion index of ``v`` in increasing ``x``: ``bisect_right`` (``searchsorted``
+    side 'right') when ``right``, else ``bisect_left``."""
+    a, b = 0, x.size
+    while a < b:
+        mid = (a + b) // 2
+        if (v < x[mid]) if right else not (x[mid] < v):
+            b = mid
+        else:
+            a = mid + 1
+    return a
+
+
+@accel.kernel
 def _ppoly(x, c, y):
     """``profile._ppoly_at``: a non-extrapolating PPoly at one point (scipy's sum order)."""
     n = x.size
     if not (x[0] <= y and y <= x[n - 1]):   # also NaN
         return np.nan
-    # bisect_right
-    a, b = 0, n
-    while a < b:
-        mid = (a + b) // 2
-        if y < x[mid]:
-            b = mid
-        else:
-            a = mid + 1
-    i = min(a, n - 1) - 1
+    i = min(_bisect(x, y, True), n - 1) - 1
     s = y - x[i]
     res = 0.0
     z = 1.0
@@ -547,23 +553,9 @@ def _rail_candidates(g, X, Y, Z, wheel, rail, offset, grid_y, lx, st, F, I, n):
             y_rail = min(max(y_rail, dom_lo), dom_hi)
             z_rail = _ppoly(pieces[0], pieces[1], y_rail)
         gamma = _tangent_angle(slope, y_rail, Y, Z, k, probe)
-        # searchsorted left / right
-        va = Y[lo] - offset - 1.0
-        wa, wb = 0, grid_y.size
-        while wa < wb:
-            mid = (wa + wb) // 2
-            if grid_y[mid] < va:
-                wa = mid + 1
-            else:
-                wb = mid
-        vb = Y[hi] - offset + 1.0
-        ra, rb = 0, grid_y.size
-        while ra < rb:
-            mid = (ra + rb) // 2
-            if vb < grid_y[mid]:
-                rb = mid
-            else:
-                ra = mid + 1
+        # the window [y_lo - 1, y_hi + 1] of the rail grid, as searchsorted left / right
+        wa = _bisect(grid_y, Y[lo] - offset - 1.0, False)
+        ra = _bisect(grid_y, Y[hi] - offset + 1.0, True)
         if n == F.shape[0]:
             F2 = np.empty((2 * n, F.shape[1]))
             I2 = np.empty((2 * n, I.shape[1]), dtype=np.int64)
