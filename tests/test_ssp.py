@@ -134,8 +134,13 @@ contact = next(c for c in find_components(ssd.system) if c.name == "contact")
 unzipdir = extract(ssp)
 # the same call simulate_ssp makes, with the parameter set engine_fmpy builds
 instantiate_fmu(contact, unzipdir, 0.0, 1.0, engine_fmpy.parameter_set(ssp))
-print(get_value(contact, "relative_motion"), get_value(contact, "pad_stiffness"))
+print(get_value(contact, "relative_motion"), get_value(contact, "pad_stiffness"), flush=True)
 free_fmu(contact)
+# as the other FMU harnesses: skip the exit handlers. pythonfmu 0.7's binary reads its
+# instance after an exit handler has freed it (valgrind: finalizePythonInterpreter, block
+# from pythonfmu::createInstance), which about 1 run in 60 aborts with a corrupted heap
+import os
+os._exit(0)
 """
 
 

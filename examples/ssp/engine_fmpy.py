@@ -73,7 +73,9 @@ def main(argv=None) -> None:
 if __name__ == "__main__":
     main()
     # the results are written: leave without unloading four pythonfmu binaries and
-    # finalising the interpreter they share (teardown order is theirs, not ours)
+    # finalising the interpreter they share. pythonfmu 0.7's binary reads its instance
+    # after an exit handler has freed it (valgrind: finalizePythonInterpreter), which
+    # now and then aborts with a corrupted heap
     sys.stdout.flush()
     sys.stderr.flush()
     os._exit(0)

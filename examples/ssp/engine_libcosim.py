@@ -7,6 +7,7 @@ Values are read after each step with a last-value observer.
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from pathlib import Path
 
@@ -114,3 +115,8 @@ def main(argv=None) -> None:
 
 if __name__ == "__main__":
     main()
+    # the results are written: skip the exit handlers, as engine_fmpy does. pythonfmu 0.7's
+    # binary reads its instance after an exit handler has freed it (valgrind:
+    # finalizePythonInterpreter), which now and then aborts with a corrupted heap
+    sys.stdout.flush()
+    os._exit(0)
