@@ -13,6 +13,7 @@ from __future__ import annotations
 import argparse
 import csv
 import math
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -138,4 +139,10 @@ def main(argv=None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    code = main()
+    # everything is written: leave without the exit handlers. pythonfmu 0.7's binary,
+    # still loaded, reads its instance after an exit handler has freed it (valgrind:
+    # finalizePythonInterpreter), which now and then aborts with a corrupted heap
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(code)
