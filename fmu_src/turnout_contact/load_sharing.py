@@ -47,8 +47,6 @@ class ForceLaw:
     """
 
     __slots__ = ("candidate", "_contact", "_E", "_nu", "_approach", "_f23", "_a", "_f", "_cos", "_patches")
-    #: combined modulus of each (E, nu) a law has validated (by building its contact), by type and value
-    _E_STAR: dict = {}
 
     def __init__(self, candidate, contact=None, approach_mm=None, force23=None, E: float = 206000.0,
                  nu: float = 0.3):
@@ -80,18 +78,7 @@ class ForceLaw:
     def contact(self) -> AnalynContact:
         """The ANALYN model of this candidate (built on first use)."""
         if self._contact is None:
-            key = (type(self._E), self._E, type(self._nu), self._nu)
-            try:
-                E_star = self._E_STAR.get(key)
-            except TypeError:  # unhashable: not a valid material anyway
-                E_star = key = None
-            if E_star is None:
-                self._contact = AnalynContact(self.candidate.local, E=self._E, nu=self._nu)
-                if key is not None:
-                    self._E_STAR[key] = self._contact.E_star
-            else:  # a material already validated: skip the public constructor's checks
-                self._contact = AnalynContact._checked_inputs(self.candidate.local, float(self._E),
-                                                              float(self._nu), E_star)
+            self._contact = AnalynContact(self.candidate.local, E=self._E, nu=self._nu)
         return self._contact
 
     def patch_summary(self, delta_n: float) -> tuple[float, float]:

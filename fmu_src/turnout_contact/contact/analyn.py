@@ -88,15 +88,6 @@ class AnalynContact:
         prominence = check_real("min_prominence_mm", min_prominence_mm, lo=0.0)
         self._setup(geom, float(E), float(nu), E_star, min_strips, prominence)
 
-    @classmethod
-    def _checked_inputs(cls, geom: LocalGeometry, E: float, nu: float, E_star: float) -> "AnalynContact":
-        """For callers whose material is already validated (``ForceLaw``: E and nu as floats,
-        ``E_star = combined_modulus(E, nu)``), with the default strip settings: the checks of the
-        public constructor cost a good part of the set-up."""
-        self = object.__new__(cls)
-        self._setup(geom, E, nu, E_star, MIN_STRIPS, MIN_PROMINENCE_MM)
-        return self
-
     def _setup(self, geom: LocalGeometry, E: float, nu: float, E_star: float, min_strips: int,
                prominence: float) -> None:
         self.geom = geom
