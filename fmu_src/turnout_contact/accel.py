@@ -1,8 +1,9 @@
 """Optional compiled kernels: numba, when it is installed and not switched off.
 
-The solver is numpy code throughout; a few inner loops (the roll iteration, the
-separation fields, the ANALYN strip sums) also have numba versions that give the
-same results (to rounding, about 1e-13) several times faster. They are used when
+The solver is numpy code throughout; its inner loops (the rigid geometry's roll
+iteration, candidate search and separation fields, the ANALYN set-up, force law and
+pressures, the load sharing's root find) also have numba versions that give the same
+results (to rounding, about 1e-13) several times faster. They are used when
 
 * numba can be imported (``pip install "turnout-contact[fast]"``), and
 * the environment variable ``TURNOUT_CONTACT_NUMBA`` is not ``0``, and

@@ -1,7 +1,7 @@
 """Run chunks on a pool of worker processes on this machine (no Dask, no service).
 
-The rigid geometry and the force laws are pure Python and numpy, so threads
-would share one interpreter lock: the cores are used by processes. Each worker
+Much of a solve is Python (and numpy on small arrays), so threads would share
+one interpreter lock: the cores are used by processes. Each worker
 builds its model once (``solve_chunk.model_for``) and keeps it for the chunks
 it is given; the rows come back here, where the chunk files are written.
 """

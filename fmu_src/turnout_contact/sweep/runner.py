@@ -59,14 +59,19 @@ def run_sweep(spec: SweepSpec, out=None, scheduler: str | None = None, workers: 
             store.save(chunk.key, rows)
             done[chunk.index] = rows
 
-        if todo and scheduler in ("processes", "local") and client is None:
+        def arrived(chunk, rows):
+            """A chunk solved by a worker: its rows come all at once."""
+            finished(chunk, rows)
+            bar.update(chunk.n_rows)
+
+        if todo and client is None and scheduler in ("processes", "local"):
             # workers forked or started here find the numba kernels compiled (in memory or
             # in the disk cache) instead of each compiling them for seconds
             warm_up(todo[0])
-        if todo and scheduler == "processes" and client is None:
-            run_on_processes(todo, workers, lambda c, rows: (finished(c, rows), bar.update(c.n_rows)))
+        if todo and client is None and scheduler == "processes":
+            run_on_processes(todo, workers, arrived)
         elif todo and (scheduler or client is not None):
-            _run_distributed(todo, scheduler, workers, client, bar, finished)
+            _run_distributed(todo, scheduler, workers, client, arrived)
         else:
             for c in todo:
                 finished(c, solve_chunk(c, progress=bar.update))
@@ -85,12 +90,8 @@ def run_sweep(spec: SweepSpec, out=None, scheduler: str | None = None, workers: 
     return result
 
 
-def _run_distributed(todo, scheduler, workers, client, bar, finished):
+def _run_distributed(todo, scheduler, workers, client, on_done):
     from .dask_runner import dask_client, run_on_dask
-
-    def on_done(chunk, rows):
-        finished(chunk, rows)
-        bar.update(chunk.n_rows)
 
     if client is not None:
         run_on_dask(todo, client, on_done)
