@@ -38,6 +38,9 @@ __all__ = ["RigidGeometry", "RigidContact", "CandidatePoint", "CandidateSettings
 MAX_YAW_MRAD = 15.0
 #: largest lateral displacement accepted (mm); beyond it no wheel stays on a rail
 MAX_LATERAL_MM = 60.0
+#: lateral distance (mm) either side of a candidate at which the tangent angle compares
+#: the slopes of wheel and rail (the smoother body's decides)
+TANGENT_PROBE_MM = 0.15
 #: sections (rails sampled on the grid, about 100 kB each) kept per geometry
 SECTION_CACHE_SIZE = 128
 
@@ -277,7 +280,7 @@ class RigidGeometry:
                 wheel(self.right_wheel), wheel(self.left_wheel),
                 self._flange_tip[id(self.right_wheel)], self._flange_tip[id(self.left_wheel)],
                 stock, stock if sec.switch is None else rail(sec.switch),
-                (st.max_gap_mm, st.prominence_mm, st.separation_cap_mm, 0.15))
+                (st.max_gap_mm, st.prominence_mm, st.separation_cap_mm, TANGENT_PROBE_MM))
         return sec.kernel_args
 
     def _case_compiled(self, b, sec: _Section, s_m, y_mm, yaw_mrad, eq, drop) -> RigidContact:
@@ -360,7 +363,7 @@ class RigidGeometry:
         return out
 
 
-def _common_tangent_angle(rail, y_rail: float, Y, Z, k: int, probe_mm: float = 0.15) -> float:
+def _common_tangent_angle(rail, y_rail: float, Y, Z, k: int, probe_mm: float = TANGENT_PROBE_MM) -> float:
     """Contact angle at a candidate: the inclination of the common tangent plane.
 
     At a smooth contact wheel and rail have the same slope. Where one body has a
