@@ -115,8 +115,8 @@ def main(argv=None) -> None:
 
 if __name__ == "__main__":
     main()
-    # the results are written: skip the exit handlers, as engine_fmpy does. pythonfmu 0.7's
-    # binary reads its instance after an exit handler has freed it (valgrind:
-    # finalizePythonInterpreter), which now and then aborts with a corrupted heap
+    # the results are written: skip the exit handlers (pythonfmu 0.7's exit-time
+    # use-after-free, see engine_fmpy)
     sys.stdout.flush()
+    sys.stderr.flush()
     os._exit(0)
