@@ -1,13 +1,14 @@
 #!/usr/bin/env python3
 """Build SwitchPanelContact.fmu (FMI 2.0 co-simulation) from fmu_src/.
 
-    python build_fmu.py [--out DIR] [--no-shim] [--solver-src DIR]
+    python build_fmu.py [--out DIR] [--solver-src DIR]
 
 Steps: stage the solver package and requirements.txt as resources, run pythonfmu's
-FmuBuilder, complete modelDescription.xml (units, ranges, InitialUnknowns, ...),
-replace the Linux binary by a C shim that loads libpython itself (falls back to
-pythonfmu's binary without a C compiler), then validate with fmpy. Any validation
-finding fails the build (exit status 1).
+FmuBuilder (the slave stays a pythonfmu Fmi2Slave), give the FMU the project's own
+runtime (fmu_support/runtime_build.py: compiled with the system C compiler; the build
+fails with the reason if there is none), complete modelDescription.xml (units, ranges,
+InitialUnknowns, ...), then validate with fmpy. Any validation finding fails the build
+(exit status 1).
 """
 from __future__ import annotations
 
@@ -23,10 +24,10 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent
 FMU_SRC = ROOT / "fmu_src"
 SLAVE_SCRIPT = FMU_SRC / "switch_panel_contact_fmu.py"
-RUNTIME_PACKAGES = ("numpy", "scipy")
+RUNTIME_PACKAGES = ("numpy", "scipy", "pythonfmu")   # what the FMU imports at run time
 
 sys.path.insert(0, str(FMU_SRC))
-from fmu_support import doc_page, model_description, shim_build  # noqa: E402
+from fmu_support import doc_page, model_description, runtime_build  # noqa: E402
 
 
 def _project_meta() -> dict:
@@ -64,52 +65,37 @@ def _rewrite_zip(fmu: Path, replace: dict[str, bytes | None], add: dict[str, byt
     tmp.replace(fmu)
 
 
-def _shim_binary(model_id: str, work: Path):
-    """(shim bytes, runtime, message); bytes None when falling back to pythonfmu's binary."""
-    out = work / f"{model_id}.so"
-    try:
-        rt = shim_build.compile_shim(model_id, f"{model_id}.pythonfmu.so", out)
-    except RuntimeError as e:
-        return None, None, (f"WARNING: no shim ({e}). The FMU uses pythonfmu's binary: non-Python hosts need "
-                            "libpython preloaded (LD_PRELOAD) and PYTHONPATH/PYTHONHOME set to an environment "
-                            "with numpy and scipy.")
-    return out.read_bytes(), rt, f"shim compiled: loads {rt.libpython}, Python {rt.executable}"
-
-
-def build(out_dir: Path, solver_src: Path, use_shim: bool = True) -> Path:
+def build(out_dir: Path, solver_src: Path) -> Path:
     import switch_panel_contact_fmu as slave
     model_id = slave.SwitchPanelContact.__name__
     meta = _project_meta()
     out_dir.mkdir(parents=True, exist_ok=True)
+    rt = runtime_build.python_runtime()      # fails early, with the reason, where the FMU cannot run
     with tempfile.TemporaryDirectory(prefix="build_fmu_") as tmp:
         work = Path(tmp)
-        shim, rt, shim_msg = _shim_binary(model_id, work) if use_shim else (None, None, "shim disabled (--no-shim)")
-        print(shim_msg)
-
         doc_dir = work / "doc"
         doc_dir.mkdir()
         page_meta = {"MODEL": model_id, "VERSION": meta["version"], "DESCRIPTION": slave.SwitchPanelContact.description,
-                     "LICENSE": meta["license"], "PYTHON": f"{sys.version_info[0]}.{sys.version_info[1]}",
-                     "LIBPYTHON": rt.libpython if rt else "(none: pythonfmu binary)",
-                     "ENV_LIBPYTHON": shim_build.ENV_LIBPYTHON, "ENV_PYTHON": shim_build.ENV_PYTHON,
-                     "SHIM_NOTE": "" if shim else "This build has no shim: " + shim_msg}
+                     "LICENSE": meta["license"], "PYTHON": rt.version, "LIBPYTHON": rt.libpython,
+                     "PYTHON_EXE": rt.executable, "ENV_LIBPYTHON": runtime_build.ENV_LIBPYTHON,
+                     "ENV_PYTHON": runtime_build.ENV_PYTHON}
         (doc_dir / "index.html").write_text(doc_page.render(slave.VARIABLES, page_meta), encoding="utf-8")
 
         stage = work / "stage"
         stage.mkdir()
         fmu = _build_with_pythonfmu(out_dir, _stage(stage, solver_src), doc_dir)
+        try:
+            runtime_build.install_runtime(fmu)
+        except RuntimeError as e:
+            fmu.unlink()
+            raise SystemExit(f"ERROR: the FMU's runtime cannot be built: {e}")
+        print(f"runtime compiled: Python {rt.version} ({rt.libpython}, {rt.executable})")
 
         with zipfile.ZipFile(fmu) as z:
             xml = z.read("modelDescription.xml")
-            so_name = f"binaries/linux64/{model_id}.so"
-            pythonfmu_so = z.read(so_name) if so_name in z.namelist() else None
-        replace = {"modelDescription.xml": model_description.postprocess(
-            xml, slave.VARIABLES, {"version": meta["version"], "author": meta["author"], "license": meta["license"]})}
-        add = {}
-        if shim is not None and pythonfmu_so is not None:
-            replace[so_name] = shim
-            add[f"binaries/linux64/{model_id}.pythonfmu.so"] = pythonfmu_so
-        _rewrite_zip(fmu, replace, add)
+        _rewrite_zip(fmu, {"modelDescription.xml": model_description.postprocess(
+            xml, slave.VARIABLES, {"version": meta["version"], "author": meta["author"], "license": meta["license"]})},
+            {})
 
     problems = _validate(fmu)
     if problems:
@@ -131,11 +117,10 @@ def _validate(fmu: Path) -> list[str]:
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", type=Path, default=ROOT / "dist", help="output folder (default: dist/)")
-    ap.add_argument("--no-shim", action="store_true", help="keep pythonfmu's binary (no C shim)")
     ap.add_argument("--solver-src", type=Path, default=FMU_SRC / "turnout_contact",
                     help="solver package folder to ship (development use)")
     args = ap.parse_args(argv)
-    build(args.out.resolve(), args.solver_src.resolve(), use_shim=not args.no_shim)
+    build(args.out.resolve(), args.solver_src.resolve())
 
 
 if __name__ == "__main__":

@@ -8,6 +8,8 @@ Each measurement runs in a fresh process (the scenarios of tests/test_fmu_reliab
 run the same way the tests run them); RSS is VmRSS from /proc/self/status of that
 process, read after gc.collect() at each checkpoint.
 
+* bare cycles: fmi2Instantiate and fmi2FreeInstance only, --bare-cycles times (1000: the
+  runtime issue's figure, target under 2 MB in all).
 * cycles: instantiate, initialise, 2 steps, terminate, free - N times after 20 warm-up
   cycles; also counts the copies of the slave class still alive at the end.
 * long run, recurring inputs: a 100-step sweep repeated (everything cached after one sweep).
@@ -44,6 +46,7 @@ def build(out: Path) -> Path:
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--fmu", type=Path, help="an FMU built ahead (default: build one into a temporary folder)")
+    p.add_argument("--bare-cycles", type=int, default=1000)
     p.add_argument("--cycles", type=int, default=500)
     p.add_argument("--steps", type=int, default=6000, help="long run with new inputs every step")
     p.add_argument("--periodic-steps", type=int, default=5000, help="long run with recurring inputs")
@@ -53,6 +56,13 @@ def main(argv=None) -> int:
     with tempfile.TemporaryDirectory() as tmp:
         fmu = str(args.fmu or build(Path(tmp)))
         print(f"FMU: {fmu}\n")
+
+        r = run_here("bare_cycles", timeout=3600, fmu=fmu, n=args.bare_cycles, every=max(args.bare_cycles // 4, 1))
+        rss = r["rss_kib"]
+        print(f"bare instantiate/free cycles: {r['n']} after 20 warm-up, {r['seconds']:.1f} s "
+              f"({1e3 * r['seconds'] / r['n']:.1f} ms a cycle)")
+        print(f"  RSS start {_mib(rss[0])}, end {_mib(rss[-1])}, growth {_mib(rss[-1] - rss[0])} (target < 2 MB)")
+        print(f"  RSS checkpoints (KiB): {rss}\n")
 
         r = run_here("cycles", timeout=3600, fmu=fmu, n=args.cycles, warmup=20, every=max(args.cycles // 10, 1))
         rss = r["rss_kib"]

@@ -13,7 +13,6 @@ from __future__ import annotations
 import argparse
 import csv
 import math
-import os
 import subprocess
 import sys
 from pathlib import Path
@@ -139,10 +138,4 @@ def main(argv=None) -> int:
 
 
 if __name__ == "__main__":
-    code = main()
-    # everything is written: leave without the exit handlers. pythonfmu 0.7's binary,
-    # still loaded, reads its instance after an exit handler has freed it (valgrind:
-    # finalizePythonInterpreter), which now and then aborts with a corrupted heap
-    sys.stdout.flush()
-    sys.stderr.flush()
-    os._exit(code)
+    sys.exit(main())

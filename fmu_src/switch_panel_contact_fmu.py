@@ -1,17 +1,16 @@
 """FMI 2.0 co-simulation slave: a thin SI adapter over turnout_contact.ContactModel.
 
-The module name is unique to this project on purpose: pythonfmu imports the slave
-by module name, and two FMUs whose scripts share a name collide in one process.
-The binary finds the class with a regex on ``class <Name>(Fmi2Slave):`` - keep
-that line literal.
+Inside the FMU the runtime (fmu_support/fmi2_runtime.py) imports this module and the
+solver package beside it under a package name private to the FMU build, so the solver
+is imported relative to this module's package (``_solver``), never by its public name.
 
 Units: SI at the FMU boundary; the solver works in mm, N, MPa, mrad (yaw).
 """
 from __future__ import annotations
 
+import importlib
 import math
 import os
-import warnings
 from typing import NamedTuple, Optional
 
 from pythonfmu import Boolean, Fmi2Causality, Fmi2Slave, Fmi2Variability, Integer, Real, String
@@ -156,11 +155,12 @@ class _BadInput(Exception):
     """An FMU input outside its domain; named with the FMU variable and its SI value."""
 
 
-# pythonfmu 0.7's binary executes this file into the module namespace at every
-# instantiation and then drops one reference to that namespace it never took. Pin one
-# reference per execution so the namespace can never be freed under the running host.
-_PINNED_NAMESPACES = globals().setdefault("_PINNED_NAMESPACES", [])
-_PINNED_NAMESPACES.append(globals())
+def _solver(module: str):
+    """A module of the solver package shipped with this slave: ``turnout_contact.<module>``,
+    imported under the FMU's private package when the FMU runtime loaded this file."""
+    if __package__:
+        return importlib.import_module(f".turnout_contact.{module}", __package__)
+    return importlib.import_module(f"turnout_contact.{module}")
 
 
 class SwitchPanelContact(Fmi2Slave):
@@ -234,8 +234,8 @@ class SwitchPanelContact(Fmi2Slave):
             if not math.isfinite(v) or (n != "rail_cant" and v <= 0.0):
                 need = "finite" if n == "rail_cant" else "finite and positive"
                 raise _BadInput(f"parameter {n} = {v!r}{_unit_text(n)}: must be {need}")
-        _numpy_kernels_only()
-        from turnout_contact.model import ContactModel   # imported late: resources is on sys.path then
+        _solver("accel").disable()     # numpy only: numba would compile in every new extraction folder
+        ContactModel = _solver("model").ContactModel
         kw = {k: float(getattr(self, n)) * f for k, (n, f) in _MODEL_MAP.items()}
         kw["panel"] = self._resource_path(self.panel)
         kw["wheel"] = self._resource_path(self.wheel_profile)
@@ -268,8 +268,7 @@ class SwitchPanelContact(Fmi2Slave):
     def _table(self, model):
         """The contact table: from the table_file parameter, else tabulated by the model now."""
         if self.table_file:
-            from turnout_contact.table import ContactTable
-            return ContactTable.load(self._resource_path(self.table_file))
+            return _solver("table").ContactTable.load(self._resource_path(self.table_file))
         for name in ("tabulated", "tabulate"):
             make = getattr(model, name, None)
             if callable(make):
@@ -305,13 +304,8 @@ class SwitchPanelContact(Fmi2Slave):
         return kw
 
     def _solve_and_publish(self):
-        kw = self._solver_inputs()
-        with warnings.catch_warnings(record=True) as caught:
-            warnings.simplefilter("always")
-            sol = self._solver.solve(**kw)
-        for w in caught:    # solver warnings reach the host log once per source line (no flood)
-            self._warn_once(f"py:{w.category.__name__}:{w.filename}:{w.lineno}", str(w.message))
-        self._publish(sol)
+        # Python warnings raised here reach the host's log through the FMU runtime, once per place.
+        self._publish(self._solver.solve(**self._solver_inputs()))
 
     def _publish(self, sol):
         if not hasattr(sol, "rail_total"):
@@ -421,17 +415,6 @@ class _TableSolver:
             return self.table.solve(s_m, y_mm, load_N, self._K if relative_motion else None)
         return self.model.solve(s_m=s_m, y_mm=y_mm, load_N=load_N, yaw_mrad=yaw_mrad,
                                 relative_motion=relative_motion, opposite_wheel=False)
-
-
-def _numpy_kernels_only() -> None:
-    """The solver's numba kernels (if the host's Python has numba) are not for an FMU:
-    compiling them takes seconds in every new extraction folder, so instances would
-    start slowly. The numpy implementation gives the same results."""
-    try:
-        from turnout_contact import accel
-    except ImportError:     # a solver version without optional kernels
-        return
-    accel.disable()
 
 
 def _unit_text(name: str) -> str:

@@ -7,7 +7,6 @@ Every function takes and returns JSON-able values.
 from __future__ import annotations
 
 import math
-import os
 import sys
 
 INPUTS = ("lateral_displacement", "section_position", "wheel_load", "yaw_angle")
@@ -338,4 +337,3 @@ if __name__ == "__main__":
     func = globals()[sys.argv[1]]
     result = func(**json.loads(sys.argv[2]))
     sys.stdout.write("\n@@RESULT@@" + json.dumps(result) + "\n")
-    os._exit(0)   # skip interpreter teardown with the FMU's pythonfmu thread still around

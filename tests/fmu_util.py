@@ -32,9 +32,9 @@ def session_fmu(tmp_path_factory) -> Path:
     return fmu
 
 
-def run_fresh(func: str, timeout: float = 240, env=None, **kwargs):
-    """Run fmu_scenarios.<func>(**kwargs) in a new Python process; return its JSON result."""
-    proc = subprocess.run([PY, str(TESTS / "fmu_scenarios.py"), func, json.dumps(kwargs)],
+def run_fresh(func: str, timeout: float = 240, env=None, script: str = "fmu_scenarios.py", **kwargs):
+    """Run <script>.<func>(**kwargs) in a new Python process (normal exit); return its JSON result."""
+    proc = subprocess.run([PY, str(TESTS / script), func, json.dumps(kwargs)],
                           capture_output=True, text=True, timeout=timeout, env=env, cwd=str(TESTS))
     marker = "@@RESULT@@"
     if proc.returncode != 0 or marker not in proc.stdout:

@@ -100,26 +100,39 @@ def _dynamic(path, *args):
     return subprocess.run(["nm", "-D", *args, str(path)], capture_output=True, text=True, check=True).stdout
 
 
+FMI2_CS_FUNCTIONS = {
+    "fmi2GetTypesPlatform", "fmi2GetVersion", "fmi2SetDebugLogging", "fmi2Instantiate", "fmi2FreeInstance",
+    "fmi2SetupExperiment", "fmi2EnterInitializationMode", "fmi2ExitInitializationMode", "fmi2Terminate",
+    "fmi2Reset", "fmi2GetReal", "fmi2GetInteger", "fmi2GetBoolean", "fmi2GetString", "fmi2SetReal",
+    "fmi2SetInteger", "fmi2SetBoolean", "fmi2SetString", "fmi2GetFMUstate", "fmi2SetFMUstate",
+    "fmi2FreeFMUstate", "fmi2SerializedFMUstateSize", "fmi2SerializeFMUstate", "fmi2DeSerializeFMUstate",
+    "fmi2GetDirectionalDerivative", "fmi2SetRealInputDerivatives", "fmi2GetRealOutputDerivatives",
+    "fmi2DoStep", "fmi2CancelStep", "fmi2GetStatus", "fmi2GetRealStatus", "fmi2GetIntegerStatus",
+    "fmi2GetBooleanStatus", "fmi2GetStringStatus"}
+
+
 @pytest.mark.skipif(not shutil.which("nm") or not shutil.which("readelf"), reason="binutils missing")
-def test_linux_binary_is_the_shim(fmu, tmp_path):
+def test_linux_binary_is_the_projects_runtime(fmu, tmp_path):
+    """Our runtime and nothing of pythonfmu's binaries: no libpython needed to load it, every
+    FMI 2.0 co-simulation function exported, the Python half beside the slave."""
     with zipfile.ZipFile(fmu) as z:
         z.extractall(tmp_path)
-    shim = tmp_path / "binaries" / "linux64" / f"{MODEL}.so"
-    inner = tmp_path / "binaries" / "linux64" / f"{MODEL}.pythonfmu.so"
-    assert inner.is_file()
-    needed = subprocess.run(["readelf", "-d", str(shim)], capture_output=True, text=True).stdout
-    assert "libpython" not in needed
-    assert not re.search(r"\bU (Py|_Py)", _dynamic(shim))       # loads Python itself
-    exported = set(re.findall(r"\bT (fmi2\w+)", _dynamic(shim, "--defined-only")))
-    inner_exported = set(re.findall(r"\bT (fmi2\w+)", _dynamic(inner, "--defined-only")))
-    assert inner_exported <= exported
-    assert re.search(r"\bU _Py_NoneStruct", _dynamic(inner))      # why the shim exists
+        names = z.namelist()
+    binary = tmp_path / "binaries" / "linux64" / f"{MODEL}.so"
+    assert [n for n in names if n.startswith("binaries/")] == [f"binaries/linux64/{MODEL}.so"]
+    assert "resources/fmi2_runtime.py" in names
+    needed = subprocess.run(["readelf", "-d", str(binary)], capture_output=True, text=True).stdout
+    assert "libpython" not in needed and "NODELETE" in needed.upper()
+    assert not re.search(r"\bU (Py|_Py)", _dynamic(binary))      # finds or starts Python itself
+    exported = set(re.findall(r"\bT (fmi2\w+)", _dynamic(binary, "--defined-only")))
+    assert exported == FMI2_CS_FUNCTIONS
+    assert b"PySlaveInstance" not in binary.read_bytes()             # pythonfmu's C++ runtime is gone
 
 
 def test_build_fails_loudly_on_validation_findings(tmp_path):
     code = ("import sys, build_fmu\n"
             "build_fmu._validate = lambda f: ['injected problem']\n"
-            f"build_fmu.main(['--out', {str(tmp_path)!r}, '--no-shim', '--solver-src', sys.argv[1]])\n")
+            f"build_fmu.main(['--out', {str(tmp_path)!r}, '--solver-src', sys.argv[1]])\n")
     from fmu_util import SOLVER_SRC
     proc = subprocess.run([PY, "-c", code, str(SOLVER_SRC)], capture_output=True, text=True, cwd=REPO)
     assert proc.returncode == 1
@@ -127,13 +140,9 @@ def test_build_fails_loudly_on_validation_findings(tmp_path):
     assert not (tmp_path / f"{MODEL}.fmu").exists()
 
 
-def test_without_compiler_falls_back_to_pythonfmu_binary(tmp_path):
+def test_without_compiler_the_build_fails_with_the_reason(tmp_path):
     env = dict(os.environ, CC="", PATH=str(tmp_path))      # no cc/gcc/clang reachable
     proc = build(tmp_path, env=env)
-    assert proc.returncode == 0, proc.stderr
-    assert "WARNING: no shim" in proc.stdout
-    with zipfile.ZipFile(tmp_path / f"{MODEL}.fmu") as z:
-        names = z.namelist()
-        binary = z.read(f"binaries/linux64/{MODEL}.so")
-    assert f"binaries/linux64/{MODEL}.pythonfmu.so" not in names
-    assert b"PySlaveInstance" in binary
+    assert proc.returncode != 0
+    assert "no C compiler found" in proc.stderr + proc.stdout
+    assert not (tmp_path / f"{MODEL}.fmu").exists()

@@ -4,6 +4,7 @@ from __future__ import annotations
 import shutil
 import subprocess
 import zipfile
+from pathlib import Path
 
 import pytest
 
@@ -95,25 +96,25 @@ class ProbeSitePathsSlave(Fmi2Slave):
 '''
 
 
-def test_shim_gives_the_interpreter_the_builders_environment(setup, tmp_path):
+def test_runtime_gives_the_interpreter_the_builders_environment(setup, tmp_path):
     """Base Python here has numpy too, so probe sys.path/sys.prefix inside a C-hosted FMU directly."""
     import site
     import sys
     sys.path.insert(0, str(REPO / "fmu_src"))
-    from fmu_support import shim_build
+    from fmu_support import runtime_build
+    from fmpy import read_model_description
     from pythonfmu import FmuBuilder
     name = "ProbeSitePathsSlave"
     script = tmp_path / "probe_site_paths_slave.py"
     script.write_text(f"SITE = {site.getsitepackages()[0]!r}\nPREFIX = {sys.prefix!r}\n" + PROBE)
-    fmu = FmuBuilder.build_FMU(script, dest=tmp_path)
+    fmu = Path(FmuBuilder.build_FMU(script, dest=tmp_path))
+    runtime_build.install_runtime(fmu)          # the same step build_fmu.py takes
     unz = tmp_path / "probe"
     with zipfile.ZipFile(fmu) as z:
         z.extractall(unz)
-    binaries = unz / "binaries" / "linux64"
-    (binaries / f"{name}.so").rename(binaries / f"{name}.pythonfmu.so")
-    shim_build.compile_shim(name, f"{name}.pythonfmu.so", binaries / f"{name}.so")
+    guid = read_model_description(str(unz)).guid
     (tmp_path / "in.txt").write_text("0\n")
-    cmd = [str(setup["host"]), str(unz), name, "guid", str(tmp_path / "in.txt"), "0.1", "0", "1", "2", "3"]
+    cmd = [str(setup["host"]), str(unz), name, guid, str(tmp_path / "in.txt"), "0.1", "0", "1", "2", "3"]
     proc = subprocess.run(cmd, capture_output=True, text=True, env={}, timeout=60)
     assert proc.returncode == 0, proc.stderr
     assert proc.stdout.splitlines()[1].split() == ["0", "0", "1", "1"]     # after one step: both true
@@ -122,3 +123,6 @@ def test_shim_gives_the_interpreter_the_builders_environment(setup, tmp_path):
     assert proc.returncode == 0, proc.stderr
     if sys.prefix != sys.base_prefix:          # in a venv: the override selects the base interpreter
         assert proc.stdout.splitlines()[1].split() == ["0", "0", "0", "0"]
+    bad_guid = cmd[:3] + ["{not-this-build}"] + cmd[4:]
+    proc = subprocess.run(bad_guid, capture_output=True, text=True, env={}, timeout=60)
+    assert proc.returncode == 3 and "does not match this FMU" in proc.stderr   # refused, named, no crash

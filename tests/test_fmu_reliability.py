@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import json
 import math
-import os
 import subprocess
 import sys
 import time
@@ -82,6 +81,25 @@ def cycles(fmu: str, n: int = 200, warmup: int = 20, every: int = 50, steps: int
     copies = sum(1 for o in gc.get_objects() if isinstance(o, type) and o.__name__ == "SwitchPanelContact")
     return {"rss_kib": rss, "seconds": time.perf_counter() - t0, "n": n, "same_outputs": last == first,
             "slave_class_copies": copies, "instances": n + warmup + 1}
+
+
+def bare_cycles(fmu: str, n: int = 1000, warmup: int = 20, every: int = 250):
+    """n fmi2Instantiate/fmi2FreeInstance cycles (what a master that probes FMUs does); RSS (KiB)."""
+    unz = _unz(fmu)
+
+    def one(k):
+        d = _driver(unz, f"bare{k}", logging_on=(k % 2 == 0))
+        d.fmu.freeInstance()
+
+    for k in range(warmup):
+        one(k)
+    rss = [_gc_rss()]
+    t0 = time.perf_counter()
+    for k in range(n):
+        one(warmup + k)
+        if (k + 1) % every == 0:
+            rss.append(_gc_rss())
+    return {"rss_kib": rss, "seconds": time.perf_counter() - t0, "n": n}
 
 
 def long_run(fmu: str, n: int = 5000, pattern: str = "sweep", every: int = 500):
@@ -249,8 +267,6 @@ def run_here(func: str, timeout: float = 300, **kwargs):
 if __name__ == "__main__":
     result = globals()[sys.argv[1]](**json.loads(sys.argv[2]))
     sys.stdout.write("\n" + MARKER + json.dumps(result) + "\n")
-    sys.stdout.flush()
-    os._exit(0)     # skip interpreter teardown with the FMU's Python still loaded
 
 
 # ========================================================================== the tests
@@ -272,7 +288,7 @@ def _shown(value):
 
 @pytest.fixture(scope="module")
 def cycled(fmu):
-    r = run_here("cycles", fmu=fmu, n=200, warmup=20)
+    r = run_here("cycles", fmu=fmu, n=200, warmup=50)   # caches and allocator settle in ~50 cycles
     rss = r["rss_kib"]
     print(f"cycles: RSS {rss} KiB, growth {rss[-1] - rss[0]} KiB over {r['n']} cycles, {r['seconds']:.1f} s, "
           f"{r['slave_class_copies']} SwitchPanelContact classes alive after {r['instances']} instances")
@@ -282,33 +298,32 @@ def cycled(fmu):
 def test_instantiate_free_cycles_work_and_memory_stays_within_a_generous_bound(cycled):
     """200 instantiate/initialise/2 steps/terminate/free cycles after 20 warm-up cycles.
 
-    Measured (this machine, 2026-12): 200 cycles in about 6 s (30 ms a cycle); RSS grows
-    steadily by about 80 KiB a cycle (+15.5 MiB over 200 cycles; 68 KiB a cycle over 500
-    in the benchmark; ~45 KiB of it without initialise and steps): every instantiation
-    leaves a copy of the slave module alive, see the strict xfails below. This guard only
-    catches anything worse: under 200 KiB a cycle.
+    With pythonfmu's binary RSS grew by about 80 KiB a cycle (+15.5 MiB over 200 cycles):
+    every instantiation re-executed the slave module and kept the copy. The project's
+    runtime runs it once per process (see the tests below and benchmarks/bench_fmu_memory.py).
     """
     rss = cycled["rss_kib"]
     assert cycled["same_outputs"]
     assert rss[-1] - rss[0] < 200 * cycled["n"], rss
 
 
-@pytest.mark.xfail(strict=True, reason="defect: RSS grows ~80 KiB per instantiate/free cycle (+16 MiB over 200 "
-                                       "cycles) because each fmi2Instantiate re-executes the slave module and the "
-                                       "old module namespace (class SwitchPanelContact, VARIABLES, ...) is never "
-                                       "released: a reference is held outside Python (pythonfmu's instance or the "
-                                       "shim); gc.get_referrers shows only an orphaned module dict")
 def test_instantiate_free_cycles_do_not_grow_memory(cycled):
     rss = cycled["rss_kib"]
-    assert rss[-1] - rss[0] < 10 * 1024, rss          # 10 MiB over 200 cycles: 50 KiB a cycle
+    assert rss[-1] - rss[0] < 2 * 1024, rss          # 2 MiB over 200 full cycles
     half = len(rss) // 2
-    assert (rss[-1] - rss[half]) <= (rss[half] - rss[0]) + 2 * 1024, rss
+    assert (rss[-1] - rss[half]) <= (rss[half] - rss[0]) + 512, rss
 
 
-@pytest.mark.xfail(strict=True, reason="defect: after N instantiations N copies of the slave class are alive "
-                                       "(the module is re-executed per instance and never freed)")
 def test_freed_instances_leave_no_copies_of_the_slave_class(cycled):
-    assert cycled["slave_class_copies"] <= 2, cycled["slave_class_copies"]
+    """The runtime runs the slave module once per process: one class, however many instances."""
+    assert cycled["slave_class_copies"] == 1, cycled["slave_class_copies"]
+
+
+def test_a_thousand_bare_instantiate_free_cycles_grow_memory_by_under_2_mib(fmu):
+    r = run_here("bare_cycles", fmu=fmu, n=1000)
+    rss = r["rss_kib"]
+    print(f"bare cycles: RSS {rss} KiB, growth {rss[-1] - rss[0]} KiB over {r['n']} cycles, {r['seconds']:.1f} s")
+    assert rss[-1] - rss[0] < 2 * 1024, rss
 
 
 def test_long_run_with_recurring_inputs_does_not_grow_memory(fmu):

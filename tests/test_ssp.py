@@ -136,11 +136,6 @@ unzipdir = extract(ssp)
 instantiate_fmu(contact, unzipdir, 0.0, 1.0, engine_fmpy.parameter_set(ssp))
 print(get_value(contact, "relative_motion"), get_value(contact, "pad_stiffness"), flush=True)
 free_fmu(contact)
-# as the other FMU harnesses: skip the exit handlers. pythonfmu 0.7's binary reads its
-# instance after an exit handler has freed it (valgrind: finalizePythonInterpreter, block
-# from pythonfmu::createInstance), which about 1 run in 60 aborts with a corrupted heap
-import os
-os._exit(0)
 """
 
 
@@ -242,7 +237,7 @@ def test_wheelset_integration_is_stable_and_settles_to_the_static_deflection(arc
 
 
 def test_example_fmus_run_in_a_plain_c_host(archives, tmp_path):
-    # the C shim makes our own FMUs load where there is no Python (a C/C++ master):
+    # the project's FMU runtime makes our own FMUs load where there is no Python (a C/C++ master):
     # a small C host dlopens the binary with an empty environment and matches fmpy
     import shutil
 

@@ -4,19 +4,16 @@
 
 Our three vehicle models are built with pythonfmu's FmuBuilder and their
 modelDescription finished (units, InitialUnknowns) so `fmpy validate` is clean.
-Their Linux binary is the project's C shim (fmu_src/fmu_support/shim_build.py, the
-one build_fmu.py uses) so that C/C++ hosts load them too. The real contact FMU comes
+Their binary is the project's own FMU runtime (fmu_src/fmu_support/runtime_build.py,
+the one build_fmu.py uses), so that C/C++ hosts load them and every host exits cleanly. The real contact FMU comes
 from the top-level build_fmu.py; the stand-in (test scaffolding only) is built from
 testing/ under its own name.
 """
 from __future__ import annotations
 
 import argparse
-import shutil
 import subprocess
 import sys
-import tempfile
-import zipfile
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
@@ -44,42 +41,18 @@ def _stale(target: Path, sources) -> bool:
     return not target.exists() or any(_newest(s) > target.stat().st_mtime for s in sources if s.exists())
 
 
-def _add_shim(fmu: Path) -> str:
-    """Swap in the project's C shim (fmu_src/fmu_support) as the Linux binary, as
-    build_fmu.py does for the contact FMU, so C/C++ hosts load the FMU without
-    LD_PRELOAD; keeps pythonfmu's binary when no compiler or shared libpython exists."""
-    sys.path.insert(0, str(REPO / "fmu_src"))
-    try:
-        from fmu_support import shim_build
-    except ImportError as e:
-        return f"no shim ({e})"
-    model_id = fmu.stem
-    so, inner = f"binaries/linux64/{model_id}.so", f"{model_id}.pythonfmu.so"
-    with tempfile.TemporaryDirectory() as tmp:
-        shim = Path(tmp) / f"{model_id}.so"
-        try:
-            shim_build.compile_shim(model_id, inner, shim)
-        except RuntimeError as e:
-            return f"no shim, pythonfmu's binary kept: {e}"
-        rewritten = Path(tmp) / fmu.name
-        with zipfile.ZipFile(fmu) as zin, zipfile.ZipFile(rewritten, "w", zipfile.ZIP_DEFLATED) as zout:
-            for item in zin.infolist():
-                data = zin.read(item.filename)
-                if item.filename == so:
-                    zout.writestr(f"binaries/linux64/{inner}", data)
-                    data = shim.read_bytes()
-                zout.writestr(item, data)
-        shutil.move(str(rewritten), fmu)
-    return "C shim in place"
-
-
-def _pythonfmu_build(script: Path, target: Path, shim: bool = True) -> None:
+def _pythonfmu_build(script: Path, target: Path) -> None:
     # Build in a child process: FmuBuilder imports the script by module name.
     code = ("import sys; from pythonfmu import FmuBuilder; "
             "FmuBuilder.build_FMU(sys.argv[1], dest=sys.argv[2])")
     subprocess.run([sys.executable, "-c", code, str(script), str(target)], check=True)
-    if shim:
-        print(f"  {target.name}: {_add_shim(target)}")
+    sys.path.insert(0, str(REPO / "fmu_src"))
+    from fmu_support import runtime_build
+    try:
+        runtime_build.install_runtime(target)
+    except RuntimeError as e:
+        target.unlink()
+        raise SystemExit(f"{target.name}: the FMU runtime cannot be built: {e}")
     from fmu_xml import finish_fmu  # noqa: E402  (HERE is on sys.path when run as a script)
     finish_fmu(target)
 
@@ -100,9 +73,9 @@ def build(contact: str = "real", force: bool = False, out: Path = BUILD) -> dict
         built[name] = target
     if contact == "standin":
         target = out / STANDIN_FMU
-        if force or _stale(target, [STANDIN_SCRIPT, HERE / "fmu_xml.py"]):
+        if force or _stale(target, [STANDIN_SCRIPT, HERE / "fmu_xml.py", REPO / "fmu_src" / "fmu_support"]):
             print(f"building {STANDIN_FMU} (STAND-IN, test scaffolding)")
-            _pythonfmu_build(STANDIN_SCRIPT, target, shim=False)
+            _pythonfmu_build(STANDIN_SCRIPT, target)
     else:
         if not contact_available():
             raise SystemExit("build_fmu.py not found at the repository root: use --contact standin")

@@ -10,7 +10,6 @@ passed as `parameter_set`. Two details matter for it to arrive:
 from __future__ import annotations
 
 import argparse
-import os
 import sys
 from pathlib import Path
 
@@ -72,10 +71,4 @@ def main(argv=None) -> None:
 
 if __name__ == "__main__":
     main()
-    # the results are written: leave without unloading four pythonfmu binaries and
-    # finalising the interpreter they share. pythonfmu 0.7's binary reads its instance
-    # after an exit handler has freed it (valgrind: finalizePythonInterpreter), which
-    # now and then aborts with a corrupted heap
-    sys.stdout.flush()
-    sys.stderr.flush()
-    os._exit(0)
+

@@ -7,7 +7,6 @@ Values are read after each step with a last-value observer.
 from __future__ import annotations
 
 import argparse
-import os
 import sys
 from pathlib import Path
 
@@ -115,8 +114,3 @@ def main(argv=None) -> None:
 
 if __name__ == "__main__":
     main()
-    # the results are written: skip the exit handlers (pythonfmu 0.7's exit-time
-    # use-after-free, see engine_fmpy)
-    sys.stdout.flush()
-    sys.stderr.flush()
-    os._exit(0)

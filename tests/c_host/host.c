@@ -8,6 +8,9 @@
  * The first printed line holds the outputs after initialisation (status -1); line k of
  * inputs.txt is applied before step k (line 0 also before leaving initialisation).
  * Built and run by tests/test_fmu_c_host.py without LD_PRELOAD or environment variables.
+ * How the run ends (tests/exit_hosts.py): HOST_END=free (default) terminates and frees the
+ * instance, no_free leaves it instantiated, dlclose also unloads the library; then main
+ * returns normally.
  */
 #include <dlfcn.h>
 #include <stdarg.h>
@@ -122,8 +125,12 @@ int main(int argc, char** argv)
         printf("\n");
     }
     fclose(f);
-    if (terminate(c) > fmi2Warning) return 7;
-    free_instance(c);
+    const char* end = getenv("HOST_END");
+    if (!end || strcmp(end, "no_free") != 0) {
+        if (terminate(c) > fmi2Warning) return 7;
+        free_instance(c);
+        if (end && strcmp(end, "dlclose") == 0 && dlclose(lib) != 0) return 8;
+    }
     printf("done %d\n", step);
     return 0;
 }

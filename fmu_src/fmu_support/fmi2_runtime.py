@@ -1,0 +1,384 @@
+"""Python half of the FMU's own runtime: the FMI 2.0 co-simulation rules around a pythonfmu slave.
+
+The C half (``runtime/fmi2_api.c``, the FMU's binary) checks the C arguments, takes the
+GIL and calls the functions and ``Instance`` methods here; they answer with an FMI
+status and queue the log messages the C half passes to the host's logger.
+
+This file is loaded once per process and FMU build, as the root of a package whose name
+is private to the build (``_fmu_<model>_<guid>``), with the FMU's ``resources`` folder as
+its ``__path__``. The slave module and the solver package beside it are imported as its
+submodules, so that
+
+* a host's own modules of the same names (another ``turnout_contact``) are never used or
+  touched, and another build of the FMU in the same process has its own package;
+* the slave module runs once per process, not once per instance;
+* a later extraction of the same build (fmpy unpacks every ``simulate_fmu`` into a new
+  temporary folder and deletes it afterwards) keeps the loaded modules and points their
+  packages' ``__path__`` at the folders that still exist, so lazy imports keep working.
+
+Nothing here calls back into C and nothing is registered with the host's interpreter
+(no atexit handler, no thread): the host may unload the binary and exit at any time.
+"""
+import importlib
+import math
+import os
+import sys
+import threading
+import warnings
+from enum import IntEnum
+
+from pythonfmu.enums import Fmi2Causality, Fmi2Variability
+from pythonfmu.fmi2slave import Fmi2Slave
+from pythonfmu.variables import Boolean, Integer, Real, String
+
+
+class Status(IntEnum):
+    OK = 0
+    WARNING = 1
+    DISCARD = 2
+    ERROR = 3
+    FATAL = 4
+
+
+class Mode(IntEnum):
+    """The FMI 2.0 co-simulation states an instance moves through."""
+    INSTANTIATED = 0
+    INITIALIZATION = 1
+    STEPPING = 2          # slaveInitialized
+    TERMINATED = 3
+
+
+_TYPES = {"R": (Real, "Real", "d"), "I": (Integer, "Integer", "i"), "B": (Boolean, "Boolean", "i"),
+          "S": (String, "String", None)}
+#: categories of modelDescription.xml's LogCategories for each status (pythonfmu's names)
+_CATEGORY = {Status.OK: "logAll", Status.WARNING: "logStatusWarning", Status.DISCARD: "logStatusDiscard",
+             Status.ERROR: "logStatusError", Status.FATAL: "logStatusFatal"}
+#: One call at a time into this build's slaves. The GIL serialises their Python code anyway;
+#: the lock keeps a call whole (warnings capture, log queue) when a master steps instances
+#: from several threads. A threading lock releases the GIL while it waits.
+_lock = threading.RLock()
+_resource_dirs: list = []      # extraction folders of this build, newest first
+
+
+def instantiate(instance_name: str, resources: str, visible: int, logging_on: int) -> "Instance":
+    with _lock:
+        _use_resources(resources)
+        return Instance(instance_name, resources, bool(visible), bool(logging_on))
+
+
+# ------------------------------------------------------------------ the build's private package
+def _use_resources(resources: str) -> None:
+    """Make ``resources`` the first place this build's packages import from."""
+    resources = os.path.abspath(resources)
+    keep = [d for d in _resource_dirs if d != resources and os.path.isdir(d)]
+    _resource_dirs[:] = [resources] + keep
+    prefix = __name__ + "."
+    for name, module in list(sys.modules.items()):
+        if name == __name__ or name.startswith(prefix):
+            if isinstance(getattr(module, "__path__", None), list):
+                sub = name[len(__name__):].lstrip(".").split(".") if name != __name__ else []
+                module.__path__[:] = [os.path.join(d, *sub) for d in _resource_dirs]
+
+
+_slave_class = None
+
+
+def slave_class():
+    """The Fmi2Slave subclass of the module named in resources/slavemodule.txt (pythonfmu's file)."""
+    global _slave_class
+    if _slave_class is None:
+        with open(os.path.join(_resource_dirs[0], "slavemodule.txt"), encoding="utf-8") as f:
+            module_name = f.readline().strip()
+        module = importlib.import_module(f".{module_name}", __name__)
+        classes = [c for c in vars(module).values() if isinstance(c, type) and issubclass(c, Fmi2Slave)
+                   and c.__module__ == module.__name__]
+        if not classes:
+            raise ImportError(f"no Fmi2Slave subclass defined in {module_name}")
+        deepest = max(len(c.__mro__) for c in classes)
+        chosen = [c for c in classes if len(c.__mro__) == deepest]
+        if len(chosen) > 1:
+            raise ImportError(f"several Fmi2Slave subclasses in {module_name}: {[c.__name__ for c in chosen]}")
+        _slave_class = chosen[0]
+    return _slave_class
+
+
+# ------------------------------------------------------------------ the FMI rules
+def may_set(var, mode: Mode):
+    """None if ``var`` may be set in ``mode``, else the reason (FMI 2.0, section 4.2.4)."""
+    causality, variability = var.causality, var.variability
+    if variability == Fmi2Variability.constant:
+        return "it is a constant"
+    if causality not in (Fmi2Causality.input, Fmi2Causality.parameter):
+        return f"it is {'an' if causality.name[0] in 'aeiou' else 'a'} {causality.name} variable"
+    if mode in (Mode.INSTANTIATED, Mode.INITIALIZATION):
+        return None
+    if mode == Mode.STEPPING:
+        if causality == Fmi2Causality.input or variability == Fmi2Variability.tunable:
+            return None
+        return (f"it is a {variability.name} parameter, which can only be set before "
+                "fmi2ExitInitializationMode")
+    return "the instance is terminated (only fmi2Reset or fmi2FreeInstance may follow)"
+
+
+class Instance:
+    """One FMU instance: the slave object, the FMI state and the queued log messages."""
+
+    def __init__(self, instance_name, resources, visible, logging_on):
+        self.instance_name, self.resources, self.visible = instance_name, resources, visible
+        self.logging_on = logging_on
+        self.categories = None          # None: all categories
+        self._log = []                  # (status, category, message)
+        self._new_slave()
+
+    def _new_slave(self):
+        self.slave = slave_class()(instance_name=self.instance_name, resources=self.resources,
+                                   visible=self.visible)
+        self.vars = self.slave.vars
+        self.mode = Mode.INSTANTIATED
+        self.time = 0.0
+        self.terminate_requested = False
+        self._warned = set()            # places of Python warnings already logged
+
+    # ---- logging -----------------------------------------------------------------------
+    def log(self, status: Status, message: str, category=None):
+        self._log.append((int(status), category or _CATEGORY[Status(status)], message))
+
+    def error(self, message: str) -> Status:
+        self.log(Status.ERROR, message)
+        return Status.ERROR
+
+    def take_log(self) -> bytes:
+        """The queued messages the host should see, as records for the C half."""
+        queue = self.slave.log_queue if self.slave is not None else None
+        if queue:
+            for m in queue:
+                self.log(int(m.status), str(m.msg), m.category)
+            queue.clear()
+        if not self._log:
+            return b""
+        out = []
+        for status, category, message in self._log:
+            if status < Status.WARNING and not self.logging_on:
+                continue
+            if self.logging_on and self.categories is not None and category not in self.categories \
+                    and status < Status.ERROR:
+                continue
+            out.append(b"%c%s\0%s\0" % (48 + status, category.encode(), message.replace("\0", " ").encode(
+                "utf-8", "replace")))
+        self._log.clear()
+        return b"".join(out)
+
+    def _slave_call(self, function: str, method, *args):
+        """Run a slave method: its Python warnings go to the log (once each), an exception
+        becomes fmi2Error with its message. Returns (ok, result)."""
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            try:
+                result = method(*args)
+                ok = True
+            except Exception as e:      # the host keeps running; the message says what failed
+                result, ok = None, False
+                self.error(f"{function}: {type(e).__name__}: {e}")
+        for w in caught:
+            key = (w.category.__name__, w.filename, w.lineno)     # once per place: no flood along a run
+            if key not in self._warned:
+                self._warned.add(key)
+                self.log(Status.WARNING, f"{w.category.__name__}: {w.message}")
+        return ok, result
+
+    def _errors_since(self, n_before: int) -> bool:
+        return any(m.status >= Status.ERROR for m in self.slave.log_queue[n_before:]) or \
+            any(s >= Status.ERROR for s, _, _ in self._log)
+
+    def _in_mode(self, function: str, *modes: Mode):
+        if self.mode in modes:
+            return None
+        allowed = " or ".join(m.name.lower() for m in modes)
+        return self.error(f"{function} is not allowed now: the instance is {self.mode.name.lower()}, "
+                          f"{function} needs {allowed}")
+
+    # ---- life cycle ----------------------------------------------------------------------
+    def set_debug_logging(self, on: int, categories: bytes) -> Status:
+        with _lock:
+            names = [c.decode("utf-8", "replace") for c in categories.split(b"\0")[:-1]]
+            known = set(self.slave.log_categories)
+            unknown = [c for c in names if c not in known]
+            self.logging_on = bool(on)
+            self.categories = set(names) if names else None
+            if unknown:
+                self.log(Status.WARNING, f"fmi2SetDebugLogging: unknown log categories {unknown} "
+                                         f"(known: {sorted(known)})")
+                return Status.WARNING
+            return Status.OK
+
+    def setup_experiment(self, tol_defined, tol, start, stop_defined, stop) -> Status:
+        with _lock:
+            refused = self._in_mode("fmi2SetupExperiment", Mode.INSTANTIATED)
+            if refused:
+                return refused
+            if not math.isfinite(start) or (stop_defined and not (math.isfinite(stop) and stop >= start)):
+                return self.error(f"fmi2SetupExperiment: startTime = {start!r}, stopTime = {stop!r}: start must be "
+                                  "finite and stop finite and not before start")
+            self.time = start
+            ok, _ = self._slave_call("fmi2SetupExperiment", self.slave.setup_experiment, start,
+                                     stop if stop_defined else None, tol if tol_defined else None)
+            return Status.OK if ok else Status.ERROR
+
+    def enter_initialization_mode(self) -> Status:
+        with _lock:
+            refused = self._in_mode("fmi2EnterInitializationMode", Mode.INSTANTIATED)
+            if refused:
+                return refused
+            self.mode = Mode.INITIALIZATION
+            ok, _ = self._slave_call("fmi2EnterInitializationMode", self.slave.enter_initialization_mode)
+            return Status.OK if ok else Status.ERROR
+
+    def exit_initialization_mode(self) -> Status:
+        # pythonfmu's exit_initialization_mode returns nothing: an error the slave logs (a
+        # model that cannot be built from the parameters) makes the call fmi2Error.
+        with _lock:
+            refused = self._in_mode("fmi2ExitInitializationMode", Mode.INITIALIZATION)
+            if refused:
+                return refused
+            n_before = len(self.slave.log_queue)
+            self.mode = Mode.STEPPING
+            ok, _ = self._slave_call("fmi2ExitInitializationMode", self.slave.exit_initialization_mode)
+            return Status.ERROR if not ok or self._errors_since(n_before) else Status.OK
+
+    def do_step(self, t: float, h: float, no_prior: int) -> Status:
+        with _lock:
+            refused = self._in_mode("fmi2DoStep", Mode.STEPPING)
+            if refused:
+                return refused
+            if not (math.isfinite(h) and h > 0.0) or not math.isfinite(t):
+                return self.error(f"fmi2DoStep: communicationStepSize = {h!r} at currentCommunicationPoint = "
+                                  f"{t!r}: the step size must be finite and positive, the time finite")
+            ok, result = self._slave_call("fmi2DoStep", self.slave.do_step, t, h)
+            if not ok:
+                return Status.ERROR
+            # A discarded step asks the master to end the run (fmi2GetBooleanStatus(fmi2Terminated)),
+            # as pythonfmu does: fmpy's simulate_fmu then stops cleanly instead of retrying the
+            # same step for ever; a master that steps on by itself may continue.
+            self.terminate_requested = not result
+            if not result:
+                return Status.DISCARD
+            self.time = t + h
+            return Status.OK
+
+    def terminate(self) -> Status:
+        with _lock:
+            refused = self._in_mode("fmi2Terminate", Mode.STEPPING)
+            if refused:
+                return refused
+            self.mode = Mode.TERMINATED
+            ok, _ = self._slave_call("fmi2Terminate", self.slave.terminate)
+            return Status.OK if ok else Status.ERROR
+
+    def reset(self) -> Status:
+        with _lock:
+            ok, _ = self._slave_call("fmi2Reset", self._new_slave)
+            return Status.OK if ok else Status.ERROR
+
+    def free(self) -> None:
+        with _lock:
+            for m in self.slave.log_queue:      # the C half passes them on after this call
+                self.log(int(m.status), str(m.msg), m.category)
+            self.slave = self.vars = None
+
+    def last_successful_time(self) -> float:
+        return float(self.time)
+
+    def wants_to_terminate(self) -> int:
+        return int(self.terminate_requested)
+
+    # ---- values ------------------------------------------------------------------------------
+    def _variables(self, function: str, kind: str, vrs):
+        """The variables behind the value references, or a Status if one is unknown or of another type."""
+        cls, type_name, _ = _TYPES[kind]
+        out = []
+        for vr in vrs:
+            var = self.vars.get(vr)
+            if var is None:
+                return self.error(f"{function}: unknown value reference {vr} (this FMU has 0 to {len(self.vars) - 1})")
+            if not isinstance(var, cls):
+                actual = next(n for c, n, _ in _TYPES.values() if isinstance(var, c))
+                return self.error(f"{function}: value reference {vr} ({var.name}) is of type {actual}, not {type_name}")
+            out.append(var)
+        return out
+
+    def get(self, function: str, kind: str, vrs: memoryview, values: memoryview) -> Status:
+        with _lock:
+            variables = self._variables(function, kind, vrs.cast("I"))
+            if isinstance(variables, Status):
+                return variables
+            out = values.cast(_TYPES[kind][2])
+            convert = float if kind == "R" else int
+            try:
+                for i, var in enumerate(variables):
+                    out[i] = convert(bool(var.getter()) if kind == "B" else var.getter())
+            except Exception as e:
+                return self.error(f"{function}: {type(e).__name__}: {e}")
+            return Status.OK
+
+    def set(self, function: str, kind: str, vrs: memoryview, values: memoryview) -> Status:
+        with _lock:
+            variables = self._variables(function, kind, vrs.cast("I"))
+            if isinstance(variables, Status):
+                return variables
+            new = values.cast(_TYPES[kind][2]).tolist()
+            if kind == "B":
+                new = [bool(v) for v in new]
+            return self._assign(function, variables, new)
+
+    def get_string(self, vrs: memoryview):
+        with _lock:
+            variables = self._variables("fmi2GetString", "S", vrs.cast("I"))
+            if isinstance(variables, Status):
+                return int(variables)
+            try:
+                return b"".join(str(var.getter()).replace("\0", " ").encode("utf-8") + b"\0" for var in variables)
+            except Exception as e:
+                return int(self.error(f"fmi2GetString: {type(e).__name__}: {e}"))
+
+    def set_string(self, vrs: memoryview, values: bytes) -> Status:
+        with _lock:
+            variables = self._variables("fmi2SetString", "S", vrs.cast("I"))
+            if isinstance(variables, Status):
+                return variables
+            new = [v.decode("utf-8", "replace") for v in values.split(b"\0")[:-1]]
+            return self._assign("fmi2SetString", variables, new)
+
+    def _assign(self, function: str, variables, new) -> Status:
+        for var in variables:        # all or nothing: refuse before anything is set
+            why = may_set(var, self.mode)
+            if why is None and var.setter is None:
+                why = "it has no setter"
+            if why:
+                return self.error(f"{function}: {var.name} cannot be set: {why}")
+        ok = True
+        for var, value in zip(variables, new):
+            ok, _ = self._slave_call(function, var.setter, value)
+            if not ok:
+                break
+        return Status.OK if ok else Status.ERROR
+
+    # ---- FMU state ---------------------------------------------------------------------------
+    def get_state(self):
+        with _lock:
+            ok, state = self._slave_call("fmi2GetFMUstate", self.slave._get_fmu_state)
+            if not ok:
+                raise RuntimeError("the slave could not save its state")
+            return state
+
+    def set_state(self, state) -> Status:
+        with _lock:
+            ok, _ = self._slave_call("fmi2SetFMUstate", self.slave._set_fmu_state, state)
+            return Status.OK if ok else Status.ERROR
+
+    def state_to_bytes(self, state) -> bytes:
+        with _lock:
+            return type(self.slave)._fmu_state_to_bytes(state)
+
+    def state_from_bytes(self, data: bytes):
+        with _lock:
+            return type(self.slave)._fmu_state_from_bytes(data)
