@@ -24,7 +24,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent
 FMU_SRC = ROOT / "fmu_src"
 SLAVE_SCRIPT = FMU_SRC / "switch_panel_contact_fmu.py"
-RUNTIME_PACKAGES = ("numpy", "scipy", "pythonfmu")   # what the FMU imports at run time
+RUNTIME_PACKAGES = ("numpy", "scipy")   # what the FMU imports from the environment (pythonfmu is shipped)
 
 sys.path.insert(0, str(FMU_SRC))
 from fmu_support import doc_page, model_description, runtime_build  # noqa: E402

@@ -1,14 +1,13 @@
 """FMI 2.0 co-simulation slave: a thin SI adapter over turnout_contact.ContactModel.
 
-Inside the FMU the runtime (fmu_support/fmi2_runtime.py) imports this module and the
-solver package beside it under a package name private to the FMU build, so the solver
-is imported relative to this module's package (``_solver``), never by its public name.
+Inside the FMU the runtime (fmu_support/fmi2_runtime.py) loads this module under a
+package name private to the FMU build; its imports of ``turnout_contact`` and
+``pythonfmu`` then reach the copies shipped in the FMU's resources, never a host's own.
 
 Units: SI at the FMU boundary; the solver works in mm, N, MPa, mrad (yaw).
 """
 from __future__ import annotations
 
-import importlib
 import math
 import os
 from typing import NamedTuple, Optional
@@ -107,9 +106,9 @@ VARIABLES: tuple[Var, ...] = (
     Var("switch_rolling_radius", "Real", _OUT, _CONT, 0.0, "m", "Wheel rolling radius." + _DOM, min=0.0,
         display_unit="mm"),
     Var("stock_contact_angle", "Real", _OUT, _CONT, 0.0, "rad",
-        "Contact angle, positive where the rail surface rises toward the gauge side." + _DOM),
+        "Contact angle atan(-dz/dy) of the rail surface, positive where it rises toward the field side (the contact normal leans toward the track centre): a 1:40 tread about +0.025 rad, flange contact about +1.1 rad." + _DOM),
     Var("switch_contact_angle", "Real", _OUT, _CONT, 0.0, "rad",
-        "Contact angle, positive where the rail surface rises toward the gauge side." + _DOM),
+        "Contact angle atan(-dz/dy) of the rail surface, positive where it rises toward the field side (the contact normal leans toward the track centre): a 1:40 tread about +0.025 rad, flange contact about +1.1 rad." + _DOM),
     Var("stock_max_pressure", "Real", _OUT, _CONT, 0.0, "Pa", "Maximum contact pressure." + _MAX, min=0.0,
         display_unit="MPa"),
     Var("switch_max_pressure", "Real", _OUT, _CONT, 0.0, "Pa", "Maximum contact pressure." + _MAX, min=0.0,
@@ -153,14 +152,6 @@ _MODEL_PARAMS = _REAL_PARAMS + ("panel", "wheel_profile", "solver_mode", "table_
 
 class _BadInput(Exception):
     """An FMU input outside its domain; named with the FMU variable and its SI value."""
-
-
-def _solver(module: str):
-    """A module of the solver package shipped with this slave: ``turnout_contact.<module>``,
-    imported under the FMU's private package when the FMU runtime loaded this file."""
-    if __package__:
-        return importlib.import_module(f".turnout_contact.{module}", __package__)
-    return importlib.import_module(f"turnout_contact.{module}")
 
 
 class SwitchPanelContact(Fmi2Slave):
@@ -234,8 +225,9 @@ class SwitchPanelContact(Fmi2Slave):
             if not math.isfinite(v) or (n != "rail_cant" and v <= 0.0):
                 need = "finite" if n == "rail_cant" else "finite and positive"
                 raise _BadInput(f"parameter {n} = {v!r}{_unit_text(n)}: must be {need}")
-        _solver("accel").disable()     # numpy only: numba would compile in every new extraction folder
-        ContactModel = _solver("model").ContactModel
+        from turnout_contact import accel
+        from turnout_contact.model import ContactModel
+        accel.disable()     # numpy only: numba would compile in every new extraction folder
         kw = {k: float(getattr(self, n)) * f for k, (n, f) in _MODEL_MAP.items()}
         kw["panel"] = self._resource_path(self.panel)
         kw["wheel"] = self._resource_path(self.wheel_profile)
@@ -268,7 +260,8 @@ class SwitchPanelContact(Fmi2Slave):
     def _table(self, model):
         """The contact table: from the table_file parameter, else tabulated by the model now."""
         if self.table_file:
-            return _solver("table").ContactTable.load(self._resource_path(self.table_file))
+            from turnout_contact.table import ContactTable
+            return ContactTable.load(self._resource_path(self.table_file))
         for name in ("tabulated", "tabulate"):
             make = getattr(model, name, None)
             if callable(make):

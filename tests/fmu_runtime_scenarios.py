@@ -19,7 +19,8 @@ def _last(fmu, **start):
 
 
 def _ours():
-    return sorted(k for k in sys.modules if k.split(".")[0] == "turnout_contact")
+    """Modules under the public names of the packages the FMU ships."""
+    return sorted(k for k in sys.modules if k.split(".")[0] in ("turnout_contact", "pythonfmu"))
 
 
 def repeated_runs(fmu: str, modes):

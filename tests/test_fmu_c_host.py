@@ -112,7 +112,7 @@ def test_runtime_gives_the_interpreter_the_builders_environment(setup, tmp_path)
     unz = tmp_path / "probe"
     with zipfile.ZipFile(fmu) as z:
         z.extractall(unz)
-    guid = read_model_description(str(unz)).guid
+    guid = read_model_description(str(unz), validate=False).guid    # the probe is no model of ours
     (tmp_path / "in.txt").write_text("0\n")
     cmd = [str(setup["host"]), str(unz), name, guid, str(tmp_path / "in.txt"), "0.1", "0", "1", "2", "3"]
     proc = subprocess.run(cmd, capture_output=True, text=True, env={}, timeout=60)

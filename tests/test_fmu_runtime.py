@@ -45,7 +45,7 @@ def test_repeated_simulate_fmu_in_one_process_in_both_modes(fmu):
     exact, table = runs[0], runs[1]
     assert table["switch_share"] == pytest.approx(exact["switch_share"], abs=0.01)
     assert len(r["private_packages"]) == 1                      # one build: one private package
-    assert r["public_modules"] == []                            # nothing under the public name
+    assert r["public_modules"] == []            # neither turnout_contact nor pythonfmu under the public name
 
 
 def _standin(tmp_path: Path) -> Path:

@@ -9,8 +9,12 @@ is private to the build (``_fmu_<model>_<guid>``), with the FMU's ``resources`` 
 its ``__path__``. The slave module and the solver package beside it are imported as its
 submodules, so that
 
-* a host's own modules of the same names (another ``turnout_contact``) are never used or
-  touched, and another build of the FMU in the same process has its own package;
+* a host's own modules of the same names (another ``turnout_contact``, another
+  ``pythonfmu``) are never used or touched, and another build of the FMU in the same
+  process has its own package. The slave module keeps its plain imports
+  (``from pythonfmu import Fmi2Slave``, ``from turnout_contact.model import ...``): its
+  ``__import__`` maps the names of the packages shipped in ``resources/`` to their
+  private copies (``bundled_import``);
 * the slave module runs once per process, not once per instance;
 * a later extraction of the same build (fmpy unpacks every ``simulate_fmu`` into a new
   temporary folder and deletes it afterwards) keeps the loaded modules and points their
@@ -19,17 +23,14 @@ submodules, so that
 Nothing here calls back into C and nothing is registered with the host's interpreter
 (no atexit handler, no thread): the host may unload the binary and exit at any time.
 """
-import importlib
+import builtins
+import importlib.util
 import math
 import os
 import sys
 import threading
 import warnings
 from enum import IntEnum
-
-from pythonfmu.enums import Fmi2Causality, Fmi2Variability
-from pythonfmu.fmi2slave import Fmi2Slave
-from pythonfmu.variables import Boolean, Integer, Real, String
 
 
 class Status(IntEnum):
@@ -48,8 +49,9 @@ class Mode(IntEnum):
     TERMINATED = 3
 
 
-_TYPES = {"R": (Real, "Real", "d"), "I": (Integer, "Integer", "i"), "B": (Boolean, "Boolean", "i"),
-          "S": (String, "String", None)}
+# pythonfmu's variable classes by name (this module imports nothing of pythonfmu: the
+# slave's own copy is used) and the memoryview formats of their C arrays
+_TYPES = {"R": ("Real", "d"), "I": ("Integer", "i"), "B": ("Boolean", "i"), "S": ("String", None)}
 #: categories of modelDescription.xml's LogCategories for each status (pythonfmu's names)
 _CATEGORY = {Status.OK: "logAll", Status.WARNING: "logStatusWarning", Status.DISCARD: "logStatusDiscard",
              Status.ERROR: "logStatusError", Status.FATAL: "logStatusFatal"}
@@ -81,17 +83,50 @@ def _use_resources(resources: str) -> None:
 
 
 _slave_class = None
+_bundled: set = set()          # top-level packages and modules shipped in resources/
+
+
+def bundled_import(name, globals=None, locals=None, fromlist=(), level=0):
+    """``__import__`` for the slave module: a name shipped in resources/ is this build's copy."""
+    top = name.partition(".")[0]
+    if level != 0 or top not in _bundled:
+        return builtins.__import__(name, globals, locals, fromlist, level)
+    module = builtins.__import__(f"{__name__}.{name}", globals, locals, fromlist, 0)
+    return module if fromlist else sys.modules[f"{__name__}.{top}"]
+
+
+def _shipped(resources: str, slave_module: str) -> set:
+    """Packages and modules in resources/ but the slave's own module and this file."""
+    own = {slave_module, os.path.splitext(os.path.basename(__file__))[0]}
+    names = set()
+    for entry in os.listdir(resources):
+        if os.path.isfile(os.path.join(resources, entry, "__init__.py")):
+            names.add(entry)
+        elif entry.endswith(".py") and entry[:-3] not in own:
+            names.add(entry[:-3])
+    return names
 
 
 def slave_class():
     """The Fmi2Slave subclass of the module named in resources/slavemodule.txt (pythonfmu's file)."""
     global _slave_class
     if _slave_class is None:
-        with open(os.path.join(_resource_dirs[0], "slavemodule.txt"), encoding="utf-8") as f:
+        resources = _resource_dirs[0]
+        with open(os.path.join(resources, "slavemodule.txt"), encoding="utf-8") as f:
             module_name = f.readline().strip()
-        module = importlib.import_module(f".{module_name}", __name__)
-        classes = [c for c in vars(module).values() if isinstance(c, type) and issubclass(c, Fmi2Slave)
-                   and c.__module__ == module.__name__]
+        _bundled.update(_shipped(resources, module_name))
+        full = f"{__name__}.{module_name}"
+        spec = importlib.util.spec_from_file_location(full, os.path.join(resources, module_name + ".py"))
+        module = importlib.util.module_from_spec(spec)
+        module.__builtins__ = dict(vars(builtins), __import__=bundled_import)
+        sys.modules[full] = module
+        try:
+            spec.loader.exec_module(module)
+        except BaseException:
+            del sys.modules[full]
+            raise
+        classes = [c for c in vars(module).values() if isinstance(c, type) and c.__module__ == full
+                   and any(b.__name__ == "Fmi2Slave" for b in c.__mro__[1:])]
         if not classes:
             raise ImportError(f"no Fmi2Slave subclass defined in {module_name}")
         deepest = max(len(c.__mro__) for c in classes)
@@ -105,18 +140,17 @@ def slave_class():
 # ------------------------------------------------------------------ the FMI rules
 def may_set(var, mode: Mode):
     """None if ``var`` may be set in ``mode``, else the reason (FMI 2.0, section 4.2.4)."""
-    causality, variability = var.causality, var.variability
-    if variability == Fmi2Variability.constant:
+    causality, variability = var.causality.name, var.variability.name
+    if variability == "constant":
         return "it is a constant"
-    if causality not in (Fmi2Causality.input, Fmi2Causality.parameter):
-        return f"it is {'an' if causality.name[0] in 'aeiou' else 'a'} {causality.name} variable"
+    if causality not in ("input", "parameter"):
+        return f"it is {'an' if causality[0] in 'aeiou' else 'a'} {causality} variable"
     if mode in (Mode.INSTANTIATED, Mode.INITIALIZATION):
         return None
     if mode == Mode.STEPPING:
-        if causality == Fmi2Causality.input or variability == Fmi2Variability.tunable:
+        if causality == "input" or variability == "tunable":
             return None
-        return (f"it is a {variability.name} parameter, which can only be set before "
-                "fmi2ExitInitializationMode")
+        return f"it is a {variability} parameter, which can only be set before fmi2ExitInitializationMode"
     return "the instance is terminated (only fmi2Reset or fmi2FreeInstance may follow)"
 
 
@@ -294,15 +328,15 @@ class Instance:
     # ---- values ------------------------------------------------------------------------------
     def _variables(self, function: str, kind: str, vrs):
         """The variables behind the value references, or a Status if one is unknown or of another type."""
-        cls, type_name, _ = _TYPES[kind]
+        type_name = _TYPES[kind][0]
         out = []
         for vr in vrs:
             var = self.vars.get(vr)
             if var is None:
                 return self.error(f"{function}: unknown value reference {vr} (this FMU has 0 to {len(self.vars) - 1})")
-            if not isinstance(var, cls):
-                actual = next(n for c, n, _ in _TYPES.values() if isinstance(var, c))
-                return self.error(f"{function}: value reference {vr} ({var.name}) is of type {actual}, not {type_name}")
+            if type(var).__name__ != type_name:
+                return self.error(f"{function}: value reference {vr} ({var.name}) is of type "
+                                  f"{type(var).__name__}, not {type_name}")
             out.append(var)
         return out
 
@@ -311,7 +345,7 @@ class Instance:
             variables = self._variables(function, kind, vrs.cast("I"))
             if isinstance(variables, Status):
                 return variables
-            out = values.cast(_TYPES[kind][2])
+            out = values.cast(_TYPES[kind][1])
             convert = float if kind == "R" else int
             try:
                 for i, var in enumerate(variables):
@@ -325,7 +359,7 @@ class Instance:
             variables = self._variables(function, kind, vrs.cast("I"))
             if isinstance(variables, Status):
                 return variables
-            new = values.cast(_TYPES[kind][2]).tolist()
+            new = values.cast(_TYPES[kind][1]).tolist()
             if kind == "B":
                 new = [bool(v) for v in new]
             return self._assign(function, variables, new)
@@ -363,6 +397,7 @@ class Instance:
         return Status.OK if ok else Status.ERROR
 
     # ---- FMU state ---------------------------------------------------------------------------
+    # _get_fmu_state and friends are pythonfmu's hooks for a runtime (its own C++ one calls them)
     def get_state(self):
         with _lock:
             ok, state = self._slave_call("fmi2GetFMUstate", self.slave._get_fmu_state)
