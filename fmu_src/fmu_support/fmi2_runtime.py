@@ -140,7 +140,9 @@ def slave_class():
 # ------------------------------------------------------------------ the FMI rules
 def may_set(var, mode: Mode):
     """None if ``var`` may be set in ``mode``, else the reason (FMI 2.0, section 4.2.4)."""
-    causality, variability = var.causality.name, var.variability.name
+    # pythonfmu leaves both unset (None) where the XML takes FMI's defaults
+    causality = var.causality.name if var.causality is not None else "local"
+    variability = var.variability.name if var.variability is not None else "continuous"
     if variability == "constant":
         return "it is a constant"
     if causality not in ("input", "parameter"):
