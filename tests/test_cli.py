@@ -41,7 +41,7 @@ def test_plain_track_solve(capsys):
     (["solve", "--s", "nan", "--y", "3", "--load", "5"], "--s"),
     (["solve", "--s", "5.8", "--y", "3"], "--load"),
     (["solve", "--s", "5.8", "--y", "3", "--load", "80000", "--wheel-profile", "/no/such/file.txt"], "file.txt"),
-    (["solve", "--s", "5.8", "--y", "99", "--load", "80000"], "y_mm"),
+    (["solve", "--s", "5.8", "--y", "99", "--load", "80000"], "--y 99"),
     (["panel", "--s", "5.8", "--panel", "nonesuch"], "nonesuch"),
 ])
 def test_bad_values_give_a_one_line_error_and_exit_2(capsys, argv, option):

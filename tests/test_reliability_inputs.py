@@ -319,21 +319,80 @@ SOLVE = ["solve", "--s", "5.8", "--y", "3", "--load", "80000"]
 
 
 @pytest.mark.parametrize("extra, words", [
-    (["--yaw", "nan"], ["--yaw", "'nan'"]), (["--yaw", "500"], ["yaw_mrad", "500.0", "[-15, 15]"]),
+    (["--yaw", "nan"], ["--yaw", "'nan'"]), (["--yaw", "500"], ["--yaw 500:", "[-15, 15]"]),
     (["--pad-stiffness", "0"], ["--pad-stiffness", "'0'"]), (["--pad-stiffness", "-5"], ["--pad-stiffness", "'-5'"]),
-    (["--wheel-radius", "0"], ["--wheel-radius", "'0'"]), (["--wheel-radius", "100"], ["100.0", "[200, 800]"]),
-    (["--gauge", "2000"], ["gauge_mm", "2000.0", "[1000, 1700]"]),
-    (["--back-to-back", "900"], ["back_to_back_mm", "900.0"]),
-    (["--cant", "1:0"], ["--cant", "'1:0'"]), (["--cant", "0.5"], ["rail_cant", "0.5", "[-0.2, 0.2]"]),
+    (["--wheel-radius", "0"], ["--wheel-radius", "'0'"]), (["--wheel-radius", "100"], ["--wheel-radius 100:", "[200, 800]"]),
+    (["--gauge", "2000"], ["--gauge 2000:", "[1000, 1700]"]),
+    (["--back-to-back", "900"], ["--back-to-back 900:"]),
+    (["--back-to-back", "1.353"], ["--back-to-back 1.353:", "[1000, 1700]"]),
+    (["--cant", "1:0"], ["--cant", "'1:0'"]), (["--cant", "0.5"], ["--cant 0.5:", "[-0.2, 0.2]"]),
     (["--rail-E", "nan"], ["--rail-E", "'nan'"]), (["--rail-I", "0"], ["--rail-I", "'0'"]),
     (["--fastener-spacing", "-600"], ["--fastener-spacing", "'-600'"]),
     (["--gauge-height", "inf"], ["--gauge-height", "'inf'"]),
-    (["--load", "2e6"], ["load_N", "2000000.0", "[0, 1e+06]"]),
+    (["--load", "2e6"], ["--load 2000000:", "[0, 1e+06]"]),
+    (["--panel="], ["--panel '': empty panel name"]),
+    (["--wheel-profile="], ["--wheel-profile '': empty wheel profile name"]),
 ])
 def test_cli_bad_model_and_case_options(capsys, extra, words):
     lines = _cli_error(capsys, SOLVE + extra)
     for w in words:
         assert w in lines[-1], lines[-1]
+    assert "_mm =" not in lines[-1] and "_N =" not in lines[-1]   # no library names in CLI errors
+
+
+def test_empty_panel_or_profile_name_is_refused_by_the_library():
+    with pytest.raises(InputError, match="empty panel name"):
+        ContactModel(panel="")
+    with pytest.raises(InputError, match="empty wheel profile name"):
+        ContactModel(wheel=" ")
+
+
+def test_numpy_values_in_messages_are_plain_numbers():
+    err = InputError("load_N", np.float64(-5.0), "is below the valid range")
+    assert str(err).startswith("load_N = -5.0:") and "np." not in str(err)
+
+
+def test_section_past_the_panel_end_warns_once_with_the_rule_of_the_panel(model):
+    from turnout_contact.panel import SectionRangeWarning
+    fresh = ContactModel()
+    end = fresh.panel.s_range[1]
+    kind, text = fresh.panel.range_note(58.0)
+    assert kind == "past_end" and "past the panel end" in text and f"{end:g} m" in text
+    assert fresh.panel.range_note(5.8) is None
+    with pytest.warns(SectionRangeWarning, match="s = 58 m is past the panel end"):
+        fresh.solve(58.0, 2.0, Q)
+    import warnings
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        fresh.solve(60.0, 2.0, Q)          # once per model
+        fresh.solve_many([5.8, 70.0], [2.0, 2.0], Q)
+    with pytest.warns(SectionRangeWarning, match="before the switch rail tip"):
+        fresh.solve(-1.0, 2.0, Q)
+
+
+def test_cli_solve_past_the_panel_end_warns():
+    import subprocess
+    import sys
+    r = subprocess.run([sys.executable, "-m", "turnout_contact", "solve", "--s", "58", "--y", "2", "--load", "80000"],
+                       capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    assert r.stderr.count("warning: section position s = 58 m is past the panel end") == 1, r.stderr
+
+
+def test_cli_output_into_a_closed_pipe_ends_quietly(tmp_path):
+    import os
+    import subprocess
+    import sys
+    env = dict(os.environ)
+    r = subprocess.run(f"{sys.executable} -m turnout_contact profile lma --csv --step 0.001 | head -n 1",
+                       shell=True, capture_output=True, text=True, env=env,
+                       executable="/bin/bash")
+    assert r.stdout.strip() == "y_mm,z_mm"
+    assert r.stderr == "", r.stderr
+    r = subprocess.run(f"set -o pipefail; {sys.executable} -m turnout_contact profile lma --csv --step 0.001 "
+                       "| head -n 1 >/dev/null", shell=True, capture_output=True, text=True, env=env,
+                       executable="/bin/bash")
+    assert r.returncode == 141 and r.stderr == ""
 
 
 @pytest.mark.parametrize("argv, words", [

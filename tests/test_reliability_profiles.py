@@ -160,6 +160,34 @@ def test_csv_in_metres_read_as_mm_warns(tmp_path, pts):
         _same(read_csv(path, unit="m", kind="wheel"), y, z)
 
 
+def test_unit_warning_says_how_each_front_end_gives_the_unit(tmp_path, pts):
+    y, z = pts
+    path = tmp_path / "m.csv"
+    path.write_text("y,z\n" + _rows(y / 1e3, z / 1e3, ","))
+    with pytest.warns(ProfileUnitWarning) as rec:
+        read_csv(path)
+    text = str(rec[0].message)
+    assert "--unit m" in text and "profile_unit" in text and "unit='m'" in text
+
+
+def test_cli_unit_option_reads_a_wheel_file_in_metres(tmp_path, pts, capsys):
+    from turnout_contact.cli import main
+    y, z = pts
+    path = tmp_path / "wheel_m.csv"
+    path.write_text("y,z\n" + _rows(y / 1e3, z / 1e3, ","))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert main(["solve", "--s", "5.8", "--y", "2", "--load", "80000", "--json",
+                     "--wheel-profile", str(path), "--unit", "m"]) == 0
+    import json
+    got = json.loads(capsys.readouterr().out)["switch_share"]
+    in_mm = tmp_path / "wheel_mm.csv"
+    in_mm.write_text("y,z\n" + _rows(y, z, ","))
+    assert got == pytest.approx(ContactModel(wheel=str(in_mm)).solve(5.8, 2.0, 80e3).switch_share, abs=1e-9)
+    m = ContactModel(wheel=str(path), profile_unit="m")
+    assert m.wheelset.wheel.domain == pytest.approx((y.min(), y.max()), abs=1e-9)
+
+
 def test_csv_mirrored_wheel_is_put_back_with_a_warning(tmp_path, pts):
     y, z = pts
     path = tmp_path / "mirrored.csv"

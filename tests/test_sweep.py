@@ -174,3 +174,10 @@ def test_unknown_scheduler_is_a_usage_error(tmp_path, capsys):
         main(["sweep", "--s", "5.8", "--y", "0", "--scheduler", "threads", "--out", str(tmp_path)])
     assert exc.value.code == 2
     assert "'threads'" in capsys.readouterr().err
+
+
+def test_error_rows_show_plain_numbers(tmp_path):
+    spec = SweepSpec(s=(5.8,), y=(2.0,), load=(-5.0, 80e3), model={"panel": "cn60_18", "wheel": "lma"})
+    rows = run_sweep(spec, out=None, progress=False).rows
+    bad = [r for r in rows if r["state"] == "error"]
+    assert len(bad) == 1 and "load_N = -5.0:" in bad[0]["error"] and "np." not in bad[0]["error"]

@@ -6,6 +6,18 @@ FMU log) can see at once what to fix.
 from __future__ import annotations
 
 
+def plain(value):
+    """``value`` with numpy scalars made Python numbers, so that messages show ``-5.0``,
+    not ``np.float64(-5.0)``."""
+    item = getattr(value, "item", None)
+    if callable(item) and getattr(value, "shape", None) == ():
+        try:
+            return item()
+        except (TypeError, ValueError):
+            return value
+    return value
+
+
 class TurnoutContactError(Exception):
     """Base class of all errors raised by this package."""
 
@@ -18,7 +30,7 @@ class InputError(TurnoutContactError, ValueError):
         self.value = value
         self.reason = reason
         self.valid = valid
-        msg = f"{name} = {value!r}: {reason}"
+        msg = f"{name} = {plain(value)!r}: {reason}"
         if valid:
             msg += f" (valid: {valid})"
         super().__init__(msg)

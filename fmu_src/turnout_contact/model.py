@@ -48,14 +48,22 @@ def _resolve_panel(panel, cant):
     return load_panel(panel, cant=cant)
 
 
-def _resolve_profile(p, kind, name):
+def _resolve_profile(p, kind, name, unit=None):
     import os
     from .profiles import Profile, load_profile
     if isinstance(p, Profile):
         return p
     if not isinstance(p, (str, os.PathLike)):
         raise InputError(name, p, f"expected a built-in {kind} profile name, a profile file or a Profile")
-    return load_profile(p, kind=kind)
+    if not str(p).strip():
+        raise InputError(name, str(p), f"empty {kind} profile name", _builtin_names(kind))
+    return load_profile(p, kind=kind, unit=unit)
+
+
+def _builtin_names(kind: str) -> str:
+    from .profiles import BUILTIN_PROFILES
+    names = [n for n, f in BUILTIN_PROFILES.items() if f().kind == kind]
+    return ", ".join(names) + " or a profile file"
 
 
 def _check_flag(name: str, value) -> bool:
@@ -74,7 +82,9 @@ class ContactModel:
     ``panel`` is a panel object, a built-in panel name (``cn60_18``) or a panel
     file. ``plain_rail`` (a profile or name) replaces the panel by a plain rail
     (plain track), inclined by ``rail_cant`` (1:40 by default; 0 keeps an
-    already inclined rail file as it is).
+    already inclined rail file as it is). ``profile_unit`` ('mm' or 'm') is the
+    length unit of plain text and CSV files given for ``wheel`` and ``plain_rail``
+    (default mm, with a warning if a profile's size suggests metres).
     """
 
     def __init__(self, panel="cn60_18", wheel="lma", *, back_to_back_mm: float = 1353.0,
@@ -82,14 +92,14 @@ class ContactModel:
                  gauge_height_mm: float = 16.0, pad_stiffness_N_per_mm: float = 25.0e3,
                  fastener_spacing_mm: float = 600.0, rail_E_MPa: float = 206000.0,
                  rail_I_mm4: float = 3.217e7, rail_cant: float | None = None,
-                 plain_rail=None, material: Material | None = None,
+                 plain_rail=None, profile_unit: str | None = None, material: Material | None = None,
                  candidates: CandidateSettings | None = None, flange_back_y_mm: float | None = None,
                  cache_size: int = 512):
         self.material = Material() if material is None else material
         self.foundation = WinklerFoundation(pad_stiffness_N_per_mm, fastener_spacing_mm,
                                             rail_E_MPa, rail_I_mm4)
         self.track = Track(gauge_mm=gauge_mm, gauge_height_mm=gauge_height_mm)
-        wheel_profile = _resolve_profile(wheel, "wheel", "wheel")
+        wheel_profile = _resolve_profile(wheel, "wheel", "wheel", profile_unit)
         self.wheelset = Wheelset(wheel_profile, back_to_back_mm=back_to_back_mm,
                                  radius_mm=wheel_radius_mm, flange_back_y_mm=flange_back_y_mm)
         self._options = dict(panel=panel if isinstance(panel, str) else getattr(panel, "name", str(panel)),
@@ -99,11 +109,11 @@ class ContactModel:
                              fastener_spacing_mm=fastener_spacing_mm, rail_E_MPa=rail_E_MPa,
                              rail_I_mm4=rail_I_mm4, rail_cant=rail_cant,
                              plain_rail=None if plain_rail is None else str(getattr(plain_rail, "name", plain_rail)),
-                             flange_back_y_mm=flange_back_y_mm)
+                             flange_back_y_mm=flange_back_y_mm, profile_unit=profile_unit)
         if rail_cant is not None:
             check_real("rail_cant", rail_cant, lo=-0.2, hi=0.2)
         if plain_rail is not None:
-            rail = _resolve_profile(plain_rail, "rail", "plain_rail")
+            rail = _resolve_profile(plain_rail, "rail", "plain_rail", profile_unit)
             cant = 1.0 / 40.0 if rail_cant is None else rail_cant
             if cant:
                 rail = rail.rotated(math.atan(cant))
@@ -113,6 +123,7 @@ class ContactModel:
         self.geometry = RigidGeometry(self.wheelset, self.panel, self.track, candidates)
         self._laws: OrderedDict = OrderedDict()
         self._cache_size = cache_size
+        self._noted: set[str] = set()     # section-range notes already warned about
 
     def describe(self) -> dict:
         """The options this model was built with (JSON-friendly), e.g. for table files."""
@@ -172,6 +183,7 @@ class ContactModel:
             s_m, y_mm, yaw_mrad, load_N, opposite_load_N)
         relative_motion = _check_flag("relative_motion", relative_motion)
         opposite_wheel = _check_flag("opposite_wheel", opposite_wheel)
+        self._note_range(s_m)
         entry = self._rigid_and_laws(s_m, y_mm, yaw_mrad)
         return self._solve_loaded(entry, load_N, relative_motion, opposite_load_N, opposite_wheel)
 
@@ -187,6 +199,9 @@ class ContactModel:
         opposite_wheel = _check_flag("opposite_wheel", opposite_wheel)
         for k in range(s.size):
             _check_case(s[k], y[k], psi[k], q[k], None)
+        if s.size:
+            self._note_range(float(s.min()))
+            self._note_range(float(s.max()))
         # the batch holds on to its entries (cached ones taken first): a batch larger than
         # the cache would otherwise evict them before use and solve its cases again
         keys = [(float(s[k]), float(y[k]), float(psi[k])) for k in range(s.size)]
@@ -208,6 +223,16 @@ class ContactModel:
             if progress is not None:
                 progress(1)
         return out
+
+    def _note_range(self, s_m: float) -> None:
+        """Warn (once per model and kind) where ``s`` is outside the panel's sections."""
+        note = getattr(self.panel, "range_note", None)
+        found = note(s_m) if note is not None else None
+        if found is not None and found[0] not in self._noted:
+            import warnings
+            from .panel import SectionRangeWarning
+            self._noted.add(found[0])
+            warnings.warn(found[1], SectionRangeWarning, stacklevel=3)
 
     def _solve_loaded(self, entry, load_N, relative_motion, opposite_load_N, opposite_wheel=True) -> Solution:
         rigid, panel_laws, opp_laws = entry

@@ -42,6 +42,44 @@ def ratio(text: str) -> float:
     return finite_float(text)
 
 
+#: library input name -> the command-line option that sets it, for error messages in the
+#: user's own words (``--back-to-back 900``, not ``back_to_back_mm = 900.0``)
+OPTION_NAMES = {
+    "s_m": "--s", "y_mm": "--y", "load_N": "--load", "yaw_mrad": "--yaw",
+    "panel": "--panel", "wheel": "--wheel-profile", "plain_rail": "--rail-profile",
+    "back_to_back_mm": "--back-to-back", "wheel_radius_mm": "--wheel-radius", "gauge_mm": "--gauge",
+    "gauge_height_mm": "--gauge-height", "rail_cant": "--cant", "cant": "--cant",
+    "pad_stiffness_N_per_mm": "--pad-stiffness", "fastener_spacing_mm": "--fastener-spacing",
+    "rail_E_MPa": "--rail-E", "rail_I_mm4": "--rail-I", "unit": "--unit", "profile_unit": "--unit",
+    "step": "--step",
+}
+
+
+def option_message(exc, names: dict = OPTION_NAMES) -> str | None:
+    """An :class:`InputError` told with the option the user typed, or None if no option sets it.
+
+    ``--back-to-back 900: is below the valid range (valid: [1000, 1700])``.
+    """
+    from ..errors import plain
+    option = names.get(getattr(exc, "name", None))
+    if option is None:
+        return None
+    value = plain(exc.value)
+    if isinstance(value, float):
+        text = str(int(value)) if value.is_integer() and abs(value) < 1e15 else repr(value)
+    else:
+        text = str(value) if value != "" else "''"
+    sep = "=" if option.startswith("--param ") else " "
+    msg = f"{option}{sep}{text}: {exc.reason}"
+    return msg + (f" (valid: {exc.valid})" if exc.valid else "")
+
+
+def add_unit_option(p) -> None:
+    p.add_argument("--unit", choices=("mm", "m"), default=None,
+                   help="length unit of plain text/CSV profile files (default mm, with a warning "
+                        "if the size looks like metres)")
+
+
 def add_model_options(p: argparse.ArgumentParser) -> None:
     """Options that configure a ContactModel (panel, wheelset, track, support)."""
     g = p.add_argument_group("model")
@@ -65,6 +103,7 @@ def add_model_options(p: argparse.ArgumentParser) -> None:
     g.add_argument("--fastener-spacing", type=positive_float, default=600.0, metavar="MM")
     g.add_argument("--rail-E", type=positive_float, default=206000.0, metavar="MPA")
     g.add_argument("--rail-I", type=positive_float, default=3.217e7, metavar="MM4")
+    add_unit_option(g)
 
 
 def model_from_args(args):
@@ -74,7 +113,7 @@ def model_from_args(args):
               wheel_radius_mm=args.wheel_radius, gauge_mm=args.gauge,
               gauge_height_mm=args.gauge_height, pad_stiffness_N_per_mm=args.pad_stiffness,
               fastener_spacing_mm=args.fastener_spacing, rail_E_MPa=args.rail_E,
-              rail_I_mm4=args.rail_I, rail_cant=args.cant)
+              rail_I_mm4=args.rail_I, rail_cant=args.cant, profile_unit=args.unit)
     if args.plain:
         return ContactModel(plain_rail=args.rail_profile, **kw)
     return ContactModel(panel=args.panel, **kw)

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .options import positive_float
+from .options import add_unit_option, positive_float
 
 
 def register(sub) -> None:
@@ -13,7 +13,7 @@ def register(sub) -> None:
     p.add_argument("source", metavar="NAME|FILE", help="built-in (s1002, lma, chn60, 60e1) or a profile file")
     p.add_argument("--csv", action="store_true", help="print y_mm,z_mm rows")
     p.add_argument("--step", type=positive_float, default=0.5, metavar="MM", help="resampling step (default 0.5)")
-    p.add_argument("--unit", choices=("mm", "m"), default=None, help="unit of a plain text/CSV file")
+    add_unit_option(p)
     p.add_argument("--kind", choices=("rail", "wheel"), default=None, help="rail or wheel (text files)")
     p.set_defaults(run=run)
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 import argparse
 import sys
 
+from .options import OPTION_NAMES, add_unit_option
 
 
 def register(sub) -> None:
@@ -30,6 +31,7 @@ def register(sub) -> None:
                    help="a model parameter, fixed or swept (repeatable); names listed below")
     p.add_argument("--panel", default="cn60_18", metavar="NAME|FILE", help="panel (default cn60_18)")
     p.add_argument("--wheel-profile", default="lma", metavar="NAME|FILE", help="wheel profile (default lma)")
+    add_unit_option(p)
     p.add_argument("--scheduler", default=None, metavar="processes|local|tcp://HOST:PORT",
                    help="where chunks run: default in-process; 'processes' on a pool of worker "
                         "processes here; 'local' on a Dask LocalCluster here; an address on a Dask cluster")
@@ -39,7 +41,16 @@ def register(sub) -> None:
                    help="sections per chunk (default: about 250 cases per chunk)")
     p.add_argument("--out", required=True, metavar="DIR", help="output folder")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
-    p.set_defaults(run=run)
+    p.set_defaults(run=run, option_names=_option_names())
+
+
+def _option_names() -> dict:
+    """Library input names -> sweep options: model parameters come from ``--param NAME=``."""
+    from ..sweep.params import PARAM_NAMES
+    names = {k: v for k, v in OPTION_NAMES.items() if k in ("s_m", "y_mm", "load_N", "yaw_mrad", "panel",
+                                                            "wheel", "unit", "profile_unit")}
+    names.update({keyword: f"--param {short}" for short, keyword in PARAM_NAMES.items()})
+    return names
 
 
 def spec_from_args(args):
@@ -65,6 +76,8 @@ def spec_from_args(args):
         raise UsageError(f"--s-per-chunk {args.s_per_chunk}: must be at least 1")
     modes = (True, False) if args.both_modes else ((False,) if args.ignore_relative_motion else (True,))
     model = {"panel": args.panel, "wheel": args.wheel_profile}
+    if args.unit is not None:
+        model["profile_unit"] = args.unit
     # a value fixed by --param stays a column too, so the table says what was used
     return SweepSpec(s=axes["s"], y=axes["y"], load=axes["load"], yaw=axes["yaw"], modes=modes,
                      model=model, params=params, s_per_chunk=args.s_per_chunk)

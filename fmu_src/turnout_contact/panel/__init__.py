@@ -35,13 +35,13 @@ from .data_panel import DataPanel
 from .panel_file import read_panel_file
 from .parametric import ParametricPanel, cn60_18
 from .summary import describe_section, format_section
-from .switch_panel import GAUGE_HEIGHT_MM, SwitchPanel
+from .switch_panel import GAUGE_HEIGHT_MM, SectionRangeWarning, SwitchPanel
 from .tables import CN60_18_LOWERING, CN60_18_WIDTH, KeyTable
 
 __all__ = [
     "SwitchPanel", "ParametricPanel", "DataPanel", "KeyTable", "load_panel", "cn60_18",
     "read_panel_file", "describe_section", "format_section", "BUILTIN_PANELS",
-    "CN60_18_WIDTH", "CN60_18_LOWERING", "GAUGE_HEIGHT_MM",
+    "CN60_18_WIDTH", "CN60_18_LOWERING", "GAUGE_HEIGHT_MM", "SectionRangeWarning",
 ]
 
 #: built-in panel name -> factory (keyword options such as ``gap_mm``)
@@ -60,6 +60,9 @@ def load_panel(source="cn60_18", **options) -> SwitchPanel:
     if not isinstance(source, (str, os.PathLike)):
         raise InputError("panel", source, "expected a built-in panel name or a panel file path",
                          ", ".join(BUILTIN_PANELS))
+    if not str(source).strip():
+        raise InputError("panel", str(source), "empty panel name",
+                         ", ".join(BUILTIN_PANELS) + " or a panel file")
     factory = BUILTIN_PANELS.get(str(source).strip().lower())
     if factory is not None and not Path(source).is_file():
         return factory(**options)

@@ -25,6 +25,10 @@ GAUGE_HEIGHT_MM = 16.0
 S_RESOLUTION_M = 1e-6
 
 
+class SectionRangeWarning(UserWarning):
+    """A section position outside the panel's sections: before the tip or past the last one."""
+
+
 class SwitchPanel:
     """Stock rail and switch rail profiles along a switch panel."""
 
@@ -58,6 +62,23 @@ class SwitchPanel:
     def s_range(self) -> tuple[float, float]:
         """``(s_first, s_last)`` in m; beyond ``s_last`` the last section holds."""
         return self._s_range
+
+    def range_note(self, s_m) -> tuple[str, str] | None:
+        """``(kind, text)`` if ``s`` lies outside the panel's sections, else None.
+
+        ``kind`` is ``'before_tip'`` or ``'past_end'``; the text says what is used
+        there. The one rule for this note: the solver warns with it (once per
+        model and kind) and so does the FMU.
+        """
+        s = _checked_s(s_m)
+        if s < 0.0:
+            return "before_tip", (f"section position s = {s:g} m is before the switch rail tip: "
+                                  "the plain stock rail is used")
+        end = self._s_range[1]
+        if s > end:
+            return "past_end", (f"section position s = {s:g} m is past the panel end ({end:g} m): "
+                                "the last section is used")
+        return None
 
     @property
     def stock_top_z(self) -> float:

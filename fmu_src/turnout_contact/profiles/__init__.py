@@ -56,6 +56,9 @@ def load_profile(source, kind: str | None = None, unit: str | None = None) -> Pr
     if not isinstance(source, (str, os.PathLike)):
         raise InputError("source", source, "expected a built-in profile name or a file path",
                          ", ".join(BUILTIN_PROFILES))
+    if not str(source).strip():
+        raise InputError("source", str(source), "empty profile name",
+                         ", ".join(BUILTIN_PROFILES) + " or a profile file")
     builtin = BUILTIN_PROFILES.get(str(source).strip().lower())
     if builtin is not None and not Path(source).is_file():
         profile = builtin()

@@ -141,7 +141,13 @@ def check_plausible_span(path, y_mm: np.ndarray, unit: str | None) -> None:
     given = f"unit={unit!r}" if unit else "no unit given, so mm assumed"
     if span < lo:
         warnings.warn(f"{path}: the profile spans only {span:.4g} mm laterally ({given}); "
-                      f"if the file is in metres, pass unit='m'", ProfileUnitWarning, stacklevel=4)
+                      f"if the file is in metres, {how_to_give_unit('m')}", ProfileUnitWarning, stacklevel=4)
     elif span > hi:
         warnings.warn(f"{path}: the profile spans {span:.4g} mm laterally ({given}); "
-                      f"if the file is in mm, pass unit='mm'", ProfileUnitWarning, stacklevel=4)
+                      f"if the file is in mm, {how_to_give_unit('mm')}", ProfileUnitWarning, stacklevel=4)
+
+
+def how_to_give_unit(unit: str) -> str:
+    """How each front end sets a profile file's unit (the warning reaches Python, CLI and FMU users)."""
+    return (f"give the unit: unit={unit!r} in Python, --unit {unit} on the command line, "
+            f"profile_unit = \"{unit}\" in the FMU, or 'unit {unit}' in a panel file")
