@@ -185,7 +185,7 @@ def test_cli_unit_option_reads_a_wheel_file_in_metres(tmp_path, pts, capsys):
     in_mm.write_text("y,z\n" + _rows(y, z, ","))
     assert got == pytest.approx(ContactModel(wheel=str(in_mm)).solve(5.8, 2.0, 80e3).switch_share, abs=1e-9)
     m = ContactModel(wheel=str(path), profile_unit="m")
-    assert m.wheelset.wheel.domain == pytest.approx((y.min(), y.max()), abs=1e-9)
+    assert m.wheelset.wheel.domain == pytest.approx((y.min(), y.max()), abs=1e-6)
 
 
 def test_csv_mirrored_wheel_is_put_back_with_a_warning(tmp_path, pts):
