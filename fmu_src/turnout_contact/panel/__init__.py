@@ -14,6 +14,7 @@ Modules, one job each:
 * :mod:`.parametric` the parametric panel and the default ``cn60_18``;
 * :mod:`.data_panel` a panel interpolated between given sections;
 * :mod:`.panel_file` the panel file reader;
+* :mod:`.slices_file` CONTACT's slices files (``.slcs``), read by the panel files;
 * :mod:`.summary` :func:`describe_section` for the CLI;
 * :mod:`.measure` gauge face, field side and top of a profile.
 
@@ -32,7 +33,7 @@ from typing import Callable
 
 from ..errors import InputError
 from .data_panel import DataPanel
-from .panel_file import read_panel_file
+from .panel_file import panel_file_sources, read_panel_file, read_slices_panel
 from .parametric import ParametricPanel, cn60_18
 from .summary import describe_section, format_section
 from .switch_panel import GAUGE_HEIGHT_MM, SectionRangeWarning, SwitchPanel
@@ -40,7 +41,7 @@ from .tables import CN60_18_LOWERING, CN60_18_WIDTH, KeyTable
 
 __all__ = [
     "SwitchPanel", "ParametricPanel", "DataPanel", "KeyTable", "load_panel", "cn60_18",
-    "read_panel_file", "describe_section", "format_section", "BUILTIN_PANELS",
+    "read_panel_file", "read_slices_panel", "panel_file_sources", "describe_section", "format_section", "BUILTIN_PANELS",
     "CN60_18_WIDTH", "CN60_18_LOWERING", "GAUGE_HEIGHT_MM", "SectionRangeWarning",
 ]
 
@@ -53,7 +54,8 @@ def load_panel(source="cn60_18", **options) -> SwitchPanel:
 
     ``options`` go to the panel: ``gap_mm`` for all; ``cant`` (tan of the rail
     inclination, 1/40) and the shape parameters of :class:`ParametricPanel` for
-    the built-in; ``interpolation``, ``name`` for a panel file.
+    the built-in; ``interpolation``, ``name`` for a panel file; ``stock`` (with
+    ``unit``) for a CONTACT slices file (``.slcs``), which names no stock rail.
     """
     if isinstance(source, SwitchPanel):
         return source
@@ -73,4 +75,6 @@ def load_panel(source="cn60_18", **options) -> SwitchPanel:
         raise InputError("cant", options["cant"], "a data panel uses its rail sections as drawn "
                          "(already inclined); cant applies to the parametric panels only")
     options.pop("cant", None)
+    if "stock" in options:
+        return read_slices_panel(source, **options)
     return read_panel_file(source, **options)

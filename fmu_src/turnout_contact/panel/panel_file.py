@@ -9,25 +9,93 @@ One entry a line; ``%`` or ``#`` start a comment (to the end of the line)::
     0.575  07009_switch_rail_w3_m.txt  % s (m from the tip)  section file
     0.768  07009_switch_rail_w4_m.txt
 
-Optional lines: ``gap <mm>`` (machined side to stock gauge face) and
-``interpolation linear|pchip``. Section positions must increase strictly.
-Relative paths are relative to the panel file. Profile files are read with
-:func:`turnout_contact.profiles.load_profile` (text, CSV or Simpack).
+Optional lines: ``gap <mm>`` (machined side to stock gauge face),
+``interpolation linear|pchip`` and ``slices <file.slcs>``: the sections of a
+CONTACT slices file (:mod:`.slices_file`; positions there in mm along the
+track), taken with the ``s file`` lines. Section positions must increase
+strictly. Relative paths are relative to the file that names them. Profile
+files are read with :func:`turnout_contact.profiles.load_profile` (text, CSV
+or Simpack). A ``.slcs`` file alone lacks the stock rail: give it in a panel
+file, or as ``stock=`` to :func:`read_slices_panel`.
 """
 from __future__ import annotations
 
+from dataclasses import dataclass, field
 from pathlib import Path
 
 from ..errors import InputError, ProfileFileError
 from ..profiles import load_profile
 from .data_panel import INTERPOLATIONS, DataPanel
+from .slices_file import looks_like_slices_file, read_slices
 
-KEYWORDS = ("name", "unit", "stock", "gap", "interpolation")
+KEYWORDS = ("name", "unit", "stock", "gap", "interpolation", "slices")
 UNITS = ("mm", "m")
+
+
+@dataclass
+class PanelSource:
+    """What a panel file says, before any profile is read: settings, the stock rail file
+    and the sections as ``(where, s in m, file, name as written)``, ``where`` being
+    ``(file, line)``."""
+
+    path: Path
+    settings: dict
+    stock: tuple | None = None                  # ((file, line), profile file, name as written)
+    sections: list = field(default_factory=list)
+    listed: list = field(default_factory=list)  # the slices files named
+
+    def files(self) -> list[Path]:
+        """Every file the panel is read from: the panel file, slices files and profiles."""
+        out = [self.path, *self.listed]
+        if self.stock is not None:
+            out.append(self.stock[1])
+        out += [f for _, _, f, _ in self.sections]
+        return out
 
 
 def read_panel_file(path, **options) -> DataPanel:
     """A :class:`DataPanel` from a panel file (``options`` override the file's settings)."""
+    path = Path(path)
+    if looks_like_slices_file(path):
+        raise ProfileFileError(path, "a CONTACT slices file lists the switch rail sections but not the stock "
+                                     "rail: write a panel file with the lines 'stock <stock rail file>' and "
+                                     f"'slices {path.name}' (README: Panel files), or in Python use "
+                                     "read_slices_panel(path, stock=...)")
+    return _panel(parse_panel_file(path), options)
+
+
+def read_slices_panel(path, stock, **options) -> DataPanel:
+    """A :class:`DataPanel` from a CONTACT slices file and a stock rail (a profile, name or file).
+
+    ``options``: ``unit`` of the slices' profile files (mm by default) and the
+    :class:`DataPanel` settings (``name``, ``gap_mm``, ``interpolation``).
+    """
+    path = Path(path)
+    unit = options.pop("unit", "mm")
+    source = PanelSource(path, {"name": path.stem, "unit": unit, "gap": 0.0, "interpolation": "linear"})
+    _add_slices(source, path, None)
+    stock_profile = load_profile(stock, kind="rail", unit=unit)
+    return _panel(source, options, stock_profile)
+
+
+def panel_file_sources(path) -> list[Path]:
+    """The files a panel file is read from (itself first), for keys that follow their content.
+
+    A file that cannot be parsed is its own only source (reading it reports the error).
+    """
+    path = Path(path)
+    try:
+        if looks_like_slices_file(path):
+            source = PanelSource(path, {})
+            _add_slices(source, path, None)
+            return source.files()
+        return parse_panel_file(path).files()
+    except (ProfileFileError, InputError):
+        return [path]
+
+
+def parse_panel_file(path) -> PanelSource:
+    """The settings and file names of a panel file, checked line by line (no profile read yet)."""
     path = Path(path)
     try:
         lines = path.read_text(encoding="utf-8-sig").splitlines()
@@ -35,9 +103,8 @@ def read_panel_file(path, **options) -> DataPanel:
         raise ProfileFileError(path, f"cannot read the panel file: {exc.strerror or exc}") from None
     except UnicodeDecodeError:
         raise ProfileFileError(path, "not a text file (a panel file is plain UTF-8 text)") from None
-    settings = {"name": path.stem, "unit": "mm", "gap": 0.0, "interpolation": "linear"}
-    stock_ref = None
-    entries = []  # (line number, s, file)
+    source = PanelSource(path, {"name": path.stem, "unit": "mm", "gap": 0.0, "interpolation": "linear"})
+    settings = source.settings
     for lineno, raw in enumerate(lines, start=1):
         text = _strip_comment(raw)
         if not text:
@@ -49,9 +116,12 @@ def read_panel_file(path, **options) -> DataPanel:
                 raise ProfileFileError(path, f"'{key}' needs a value", lineno)
             key = key.lower()
             if key == "stock":
-                if stock_ref is not None:
-                    raise ProfileFileError(path, f"a second 'stock' line (the first is at line {stock_ref[0]})", lineno)
-                stock_ref = (lineno, rest)
+                if source.stock is not None:
+                    raise ProfileFileError(path, f"a second 'stock' line (the first is at line "
+                                                 f"{source.stock[0][1]})", lineno)
+                source.stock = ((path, lineno), _file(path, rest, lineno), rest)
+            elif key == "slices":
+                _add_slices(source, _file(path, rest, lineno), lineno)
             elif key == "unit":
                 if rest.lower() not in UNITS:
                     raise ProfileFileError(path, f"unit {rest!r} unknown (valid: mm, m)", lineno)
@@ -69,27 +139,57 @@ def read_panel_file(path, **options) -> DataPanel:
             raise ProfileFileError(path, f"expected 's file' or a keyword ({', '.join(KEYWORDS)}), "
                                          f"found {text[:40]!r}", lineno)
         s = _number(path, key, lineno, "section position s")
-        if entries and s <= entries[-1][1]:
-            raise ProfileFileError(path, f"section position s = {s:g} m does not increase (line "
-                                         f"{entries[-1][0]} has s = {entries[-1][1]:g} m)", lineno)
-        if s < 0:
-            raise ProfileFileError(path, f"section position s = {s:g} m is before the tip (s >= 0)", lineno)
-        entries.append((lineno, s, rest))
-    if stock_ref is None:
+        _add_section(source, (path, lineno), s, _file(path, rest, lineno), rest)
+    if source.stock is None:
         raise ProfileFileError(path, "no 'stock <file>' line: the stock rail profile is required")
-    if not entries:
-        raise ProfileFileError(path, "no switch rail sections ('s file' lines)")
+    if not source.sections:
+        raise ProfileFileError(path, "no switch rail sections ('s file' or 'slices file.slcs' lines)")
+    return source
 
-    unit = settings["unit"]
-    stock = _profile(path, *stock_ref, unit)
-    sections = [(s, _placed_section(path, lineno, ref, _profile(path, lineno, ref, unit), stock))
-                for lineno, s, ref in entries]
-    kwargs = {"name": settings["name"], "gap_mm": settings["gap"], "interpolation": settings["interpolation"]}
+
+def _add_section(source: PanelSource, where: tuple, s: float, file: Path, ref: str) -> None:
+    file_path, lineno = where
+    if source.sections and s <= source.sections[-1][1]:
+        (prev_file, prev_line), prev_s, _, _ = source.sections[-1]
+        at = f"line {prev_line}" + ("" if prev_file == file_path else f" of {prev_file.name}")
+        raise ProfileFileError(file_path, f"section position s = {s:g} m does not increase ({at} has "
+                                          f"s = {prev_s:g} m)", lineno)
+    if s < 0:
+        raise ProfileFileError(file_path, f"section position s = {s:g} m is before the tip (s >= 0)", lineno)
+    source.sections.append((where, s, file, ref))
+
+
+def _add_slices(source: PanelSource, slices_path: Path, lineno: int | None) -> None:
+    """The sections of a CONTACT slices file (positions mm -> m)."""
+    if not slices_path.is_file():
+        raise ProfileFileError(source.path, f"slices file {str(slices_path)!r} not found", lineno)
+    source.listed.append(slices_path)
+    for sl in read_slices(slices_path):
+        if sl.s_mm < 0:
+            raise ProfileFileError(slices_path, f"slice position s = {sl.s_mm:g} mm is before the switch rail "
+                                                "tip (s >= 0 from the tip; S_OFFSET shifts the slices)", sl.line)
+        _add_section(source, (slices_path, sl.line), sl.s_mm / 1000.0, sl.file, sl.name)
+
+
+def _panel(source: PanelSource, options: dict, stock=None) -> DataPanel:
+    unit = source.settings["unit"]
+    if stock is None:
+        (where_file, where_line), stock_file, ref = source.stock
+        stock = _profile(where_file, where_line, stock_file, ref, unit)
+    sections = [(s, _placed_section(f_path, lineno, ref, _profile(f_path, lineno, file, ref, unit), stock))
+                for (f_path, lineno), s, file, ref in source.sections]
+    kwargs = {"name": source.settings["name"], "gap_mm": source.settings["gap"],
+              "interpolation": source.settings["interpolation"]}
     kwargs.update(options)
     try:
         return DataPanel(sections, stock, **kwargs)
     except InputError as exc:
-        raise ProfileFileError(path, str(exc)) from exc
+        raise ProfileFileError(source.path, str(exc)) from exc
+
+
+def _file(panel_path: Path, ref: str, lineno: int) -> Path:
+    file = Path(ref)
+    return file if file.is_absolute() else panel_path.parent / file
 
 
 def _strip_comment(line: str) -> str:
@@ -135,10 +235,7 @@ def _placed_section(panel_path: Path, lineno: int, ref: str, section, stock):
                            lineno)
 
 
-def _profile(panel_path: Path, lineno: int, ref: str, unit: str):
-    file = Path(ref)
-    if not file.is_absolute():
-        file = panel_path.parent / file
+def _profile(panel_path: Path, lineno: int, file: Path, ref: str, unit: str):
     if not file.is_file():
         raise ProfileFileError(panel_path, f"profile file {ref!r} not found (looked at {file})", lineno)
     return load_profile(file, kind="rail", unit=unit)
