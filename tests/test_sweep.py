@@ -181,3 +181,53 @@ def test_error_rows_show_plain_numbers(tmp_path):
     rows = run_sweep(spec, out=None, progress=False).rows
     bad = [r for r in rows if r["state"] == "error"]
     assert len(bad) == 1 and "load_N = -5.0:" in bad[0]["error"] and "np." not in bad[0]["error"]
+
+
+def _wheel_file(path, profile):
+    path.write_text("y,z\n" + "".join(f"{float(y)!r},{float(z)!r}\n" for y, z in zip(profile.y, profile.z)))
+    return path
+
+
+def test_an_edited_profile_file_is_solved_again_not_reused(tmp_path):
+    """Issue 18 item 4: the chunk key follows the file's content, not its name."""
+    from turnout_contact.profiles import load_profile
+    wheel = _wheel_file(tmp_path / "mywheel.csv", load_profile("lma"))
+    spec = SweepSpec(s=(5.8,), y=(2.0,), model={"panel": "cn60_18", "wheel": str(wheel)})
+    first = run_sweep(spec, out=tmp_path / "out", progress=False)
+    assert first.solved_chunks == 1
+    same_again = run_sweep(spec, out=tmp_path / "out", progress=False)
+    assert same_again.reused_chunks == 1 and same_again.solved_chunks == 0
+    _wheel_file(wheel, load_profile("s1002"))           # the same name, another wheel
+    edited = run_sweep(spec, out=tmp_path / "out", progress=False)
+    assert edited.solved_chunks == 1 and edited.reused_chunks == 0
+    fresh = ContactModel(wheel=str(wheel)).solve(5.8, 2.0, 80e3).switch_share
+    assert edited.rows[0]["switch_share"] == pytest.approx(fresh, abs=1e-12)
+    assert edited.rows[0]["switch_share"] != pytest.approx(first.rows[0]["switch_share"], abs=1e-3)
+
+
+def test_an_edited_file_named_by_a_panel_file_is_solved_again(tmp_path):
+    from turnout_contact.panel import load_panel
+    panel = load_panel("cn60_18")
+    np.savetxt(tmp_path / "stock.txt", np.column_stack((panel.stock_rail(0.0).y, panel.stock_rail(0.0).z)))
+    for i, s in enumerate((5.0, 7.0)):
+        sec = panel.switch_rail(s).shifted(panel.top_width(s))
+        np.savetxt(tmp_path / f"sec{i}.txt", np.column_stack((sec.y, sec.z)))
+    panel_file = tmp_path / "p.panel"
+    panel_file.write_text("stock stock.txt\n5.0 sec0.txt\n7.0 sec1.txt\n")
+    spec = SweepSpec(s=(6.0,), y=(3.0,), model={"panel": str(panel_file), "wheel": "lma"})
+    assert run_sweep(spec, out=tmp_path / "out", progress=False).solved_chunks == 1
+    assert run_sweep(spec, out=tmp_path / "out", progress=False).reused_chunks == 1
+    sec = panel.switch_rail(9.0).shifted(panel.top_width(9.0))   # a wider section, same file name
+    np.savetxt(tmp_path / "sec1.txt", np.column_stack((sec.y, sec.z)))
+    assert run_sweep(spec, out=tmp_path / "out", progress=False).solved_chunks == 1
+
+
+def test_solve_of_options_reads_an_edited_profile_file_again(tmp_path):
+    from turnout_contact.model import solve
+    from turnout_contact.profiles import load_profile
+    wheel = _wheel_file(tmp_path / "w.csv", load_profile("lma"))
+    first = solve(5.8, 2.0, 80e3, wheel=str(wheel)).switch_share
+    _wheel_file(wheel, load_profile("s1002"))
+    again = solve(5.8, 2.0, 80e3, wheel=str(wheel)).switch_share
+    assert again == pytest.approx(ContactModel(wheel=str(wheel)).solve(5.8, 2.0, 80e3).switch_share, abs=1e-12)
+    assert again != pytest.approx(first, abs=1e-3)

@@ -66,6 +66,26 @@ def _builtin_names(kind: str) -> str:
     return ", ".join(names) + " or a profile file"
 
 
+def input_files(panel="cn60_18", wheel="lma", plain_rail=None, **_other) -> list:
+    """The files a :class:`ContactModel` of these options is read from (built-ins read none).
+
+    The same rules as the readers: a name is a built-in unless a file of that name
+    exists; a panel file brings the files it names (stock rail, sections, slices).
+    Used to key results on what the files hold, not on their names.
+    """
+    import os
+    from pathlib import Path
+    from .panel import panel_file_sources
+    files = []
+    for value in (wheel, plain_rail):
+        if isinstance(value, (str, os.PathLike)) and str(value).strip() and Path(value).is_file():
+            files.append(Path(value))
+    if plain_rail is None and isinstance(panel, (str, os.PathLike)) and str(panel).strip() \
+            and Path(panel).is_file():
+        files += panel_file_sources(panel)
+    return files
+
+
 def _check_flag(name: str, value) -> bool:
     """A yes/no option: bool, numpy bool or the integers 0/1 (FMI Booleans arrive as ints)."""
     if isinstance(value, (bool, np.bool_)):
@@ -317,9 +337,21 @@ def solve(s_m: float, y_mm: float, load_N: float, yaw_mrad: float = 0.0, relativ
 _MODELS: OrderedDict = OrderedDict()
 
 
+def _files_state(options: dict) -> tuple:
+    """Size and modification time of the model's input files: an edited file is read again."""
+    out = []
+    for f in input_files(**options):
+        try:
+            st = f.stat()
+            out.append((str(f), st.st_size, st.st_mtime_ns))
+        except OSError:
+            out.append((str(f), None, None))
+    return tuple(out)
+
+
 def _cached_model(**options) -> ContactModel:
     try:
-        key = tuple(sorted(options.items()))
+        key = (tuple(sorted(options.items())), _files_state(options))
         hash(key)
     except TypeError:
         return ContactModel(**options)

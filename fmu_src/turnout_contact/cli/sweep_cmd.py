@@ -101,4 +101,5 @@ def run(args) -> int:
 def _check_model(spec) -> None:
     """Build the first model here, so a bad panel or parameter stops before the sweep starts."""
     from ..sweep.solve_chunk import model_for
-    model_for(spec.chunks()[0].model)
+    first = spec.chunks()[0]
+    model_for(first.model, first.inputs)

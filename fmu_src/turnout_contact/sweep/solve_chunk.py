@@ -13,17 +13,22 @@ _MODELS: OrderedDict = OrderedDict()
 _MAX_MODELS = 4
 
 
-def model_for(model_items: tuple):
-    """The ContactModel of these arguments, built once per process."""
-    m = _MODELS.get(model_items)
+def model_for(model_items: tuple, inputs: tuple = ()):
+    """The ContactModel of these arguments, built once per process.
+
+    ``inputs`` (a chunk's file contents hashes) is part of the key: a file edited
+    between two runs in one process gives a new model, not the one read before.
+    """
+    key = (model_items, inputs)
+    m = _MODELS.get(key)
     if m is None:
         from ..model import ContactModel
         m = ContactModel(**dict(model_items))
-        _MODELS[model_items] = m
+        _MODELS[key] = m
         if len(_MODELS) > _MAX_MODELS:
             _MODELS.popitem(last=False)
     else:
-        _MODELS.move_to_end(model_items)
+        _MODELS.move_to_end(key)
     return m
 
 
@@ -34,7 +39,7 @@ def warm_up(chunk: Chunk) -> None:
     if not accel.enabled():
         return
     try:
-        model_for(chunk.model).solve(chunk.s[0], chunk.y[0], chunk.load[0], yaw_mrad=chunk.yaw[0],
+        model_for(chunk.model, chunk.inputs).solve(chunk.s[0], chunk.y[0], chunk.load[0], yaw_mrad=chunk.yaw[0],
                                      relative_motion=chunk.modes[0], opposite_wheel=False)
     except Exception:  # noqa: BLE001 - reported by solve_chunk in its rows
         pass
@@ -48,7 +53,7 @@ def solve_chunk(chunk: Chunk, progress=None) -> list[dict]:
     """
     S, Y, Q, P = (a.ravel() for a in np.meshgrid(chunk.s, chunk.y, chunk.load, chunk.yaw, indexing="ij"))
     try:
-        model = model_for(chunk.model)
+        model = model_for(chunk.model, chunk.inputs)
     except Exception as exc:  # noqa: BLE001 - reported in every row of the chunk
         model, model_error = None, _message(exc)
     per_mode = []

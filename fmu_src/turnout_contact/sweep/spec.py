@@ -5,6 +5,7 @@ import hashlib
 import itertools
 import json
 from dataclasses import dataclass, field
+from pathlib import Path
 
 #: a chunk's rigid geometry must fit the model's cache so both modes reuse it
 _CASES_PER_CHUNK = 250
@@ -24,6 +25,7 @@ class Chunk:
     load: tuple
     yaw: tuple
     modes: tuple          # relative_motion flags
+    inputs: tuple = ()    # (file, content hash) of each file the model is read from
 
     @property
     def n_rows(self) -> int:
@@ -31,10 +33,14 @@ class Chunk:
 
     @property
     def key(self) -> str:
-        """Content hash: the same cases with the same model and package version give the same key."""
+        """Content hash: the same cases with the same model, the same input file contents and
+        package version give the same key (an edited profile or panel file gives a new one)."""
         from .. import __version__
-        return _digest({"version": __version__, "model": self.model, "s": self.s, "y": self.y,
-                        "load": self.load, "yaw": self.yaw, "modes": self.modes})
+        what = {"version": __version__, "model": self.model, "s": self.s, "y": self.y,
+                "load": self.load, "yaw": self.yaw, "modes": self.modes}
+        if self.inputs:     # (built-in models read no file: their keys stay as they were)
+            what["inputs"] = self.inputs
+        return _digest(what)
 
 
 @dataclass(frozen=True)
@@ -73,6 +79,7 @@ class SweepSpec:
         names = sorted(self.params)
         combos = itertools.product(*(self.params[n] for n in names)) if names else [()]
         step = self.chunk_size_s()
+        inputs = self.input_digests()
         out = []
         for combo in combos:
             param_items = tuple(zip(names, combo))
@@ -80,8 +87,23 @@ class SweepSpec:
             for a in range(0, len(self.s), step):
                 out.append(Chunk(index=len(out), model=model, params=param_items,
                                  s=self.s[a:a + step], y=self.y, load=self.load, yaw=self.yaw,
-                                 modes=self.modes))
+                                 modes=self.modes, inputs=inputs))
         return out
+
+    def input_digests(self) -> tuple:
+        """``(file, sha256 of its content)`` of each file the model is read from, in order.
+
+        (``--param`` values are numbers: only the fixed model options name files.)
+        """
+        from ..model import input_files
+        out = []
+        for f in input_files(**self.model):
+            try:
+                digest = hashlib.sha256(Path(f).read_bytes()).hexdigest()
+            except OSError as exc:       # reading the model reports it; keep the key defined
+                digest = f"unreadable: {exc.strerror or exc}"
+            out.append((str(f), digest))
+        return tuple(out)
 
     @property
     def run_id(self) -> str:
@@ -89,6 +111,7 @@ class SweepSpec:
         from .. import __version__
         return _digest({"version": __version__, "s": self.s, "y": self.y, "load": self.load,
                         "yaw": self.yaw, "modes": self.modes, "model": sorted(self.model.items()),
+                        "inputs": self.input_digests(),
                         "params": sorted(self.params.items()), "chunk": self.chunk_size_s()})
 
     def to_dict(self) -> dict:
