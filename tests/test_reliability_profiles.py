@@ -372,3 +372,50 @@ def test_binary_panel_file(panel_files):
     path.write_bytes(b"\xff\xfe\x00\x81" * 50)
     with pytest.raises(ProfileFileError, match="bin.panel"):
         load_panel(str(path))
+
+
+# ------------------------------------------------------- absurd sizes (issue 18 item 7)
+#: address space a child process gets in these tests: far more than a sane case needs,
+#: far less than the unbounded grids took (10 GiB), so a regression fails fast, not by OOM
+_CHILD_MEMORY = 3 << 30
+
+
+def _run_limited(code: str):
+    import subprocess
+    import sys
+    prefix = f"import resource; resource.setrlimit(resource.RLIMIT_AS, ({_CHILD_MEMORY}, {_CHILD_MEMORY}))\n"
+    return subprocess.run([sys.executable, "-c", prefix + code], capture_output=True, text=True, timeout=300)
+
+
+def test_wheel_file_in_micrometres_is_refused_naming_the_option(tmp_path, pts):
+    y, z = pts
+    path = tmp_path / "wheel_um.csv"
+    path.write_text("y,z\n" + _rows(y * 1e3, z * 1e3, ","))    # mm * 1000: micrometres
+    r = _run_limited("from turnout_contact.cli import main\n"
+                     f"main(['solve', '--s', '5.8', '--y', '2', '--load', '80000', '--wheel-profile', {str(path)!r}])")
+    assert r.returncode == 2, r.stderr[-800:]
+    last = r.stderr.strip().splitlines()[-1]
+    assert "Traceback" not in r.stderr and last.startswith("turnout-contact solve: error: --wheel-profile")
+    assert "samples" in last and "unit" in last
+    with pytest.raises(InputError, match="more than"):
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", ProfileUnitWarning)
+            ContactModel(wheel=str(path))
+
+
+def test_profile_resampling_step_too_fine_is_refused_naming_the_option():
+    r = _run_limited("from turnout_contact.cli import main\nmain(['profile', 'lma', '--csv', '--step', '1e-7'])")
+    assert r.returncode == 2 and "Traceback" not in r.stderr, r.stderr[-800:]
+    assert r.stderr.strip().splitlines()[-1].startswith("turnout-contact profile: error: --step 1e-07:")
+    with pytest.raises(InputError, match="more than"):
+        load_profile("chn60").resampled(1e-7)
+
+
+def test_table_and_sweep_grids_are_bounded():
+    from turnout_contact.sweep import SweepSpec
+    from turnout_contact.sweep.spec import MAX_SWEEP_ROWS
+    from turnout_contact.table import MAX_TABLE_NODES, ContactTable
+    with pytest.raises(InputError, match="nodes, more than"):
+        ContactTable.build(ContactModel(), np.linspace(0, 11, 1001), np.linspace(0, 10, MAX_TABLE_NODES // 1000 + 2))
+    with pytest.raises(InputError, match="split it"):
+        SweepSpec(s=tuple(range(MAX_SWEEP_ROWS // 1000 + 1)), y=tuple(range(1000)))

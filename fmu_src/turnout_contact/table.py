@@ -34,6 +34,9 @@ RAILS = ("stock", "switch")
 #: closures (mm, from the rail's own minimum gap) at which the aggregated laws are kept
 CLOSURE_MM = np.concatenate(([0.0], np.geomspace(1e-5, 3.0, 140)))
 #: point quantities kept per slot: y_rail, z_rail, y_wheel, rolling radius, contact angle
+#: most nodes of a built table (about 3.5 kB each: 250,000 is near 0.9 GB; a whole panel at
+#: 0.05 m by 0.1 mm is about 62,000)
+MAX_TABLE_NODES = 250_000
 POINT_FIELDS = ("y_rail_mm", "z_rail_mm", "y_wheel_mm", "rolling_radius_mm", "contact_angle_rad")
 _ANGLE = POINT_FIELDS.index("contact_angle_rad")
 #: reference normal force of the stored patch (N)
@@ -132,6 +135,9 @@ class ContactTable:
         y_grid = np.unique(np.asarray(y_grid, dtype=float))
         if s_grid.size < 2 or y_grid.size < 2:
             raise InputError("grid", f"{s_grid.size} x {y_grid.size}", "a table needs at least 2 values of s and of y")
+        if s_grid.size * y_grid.size > MAX_TABLE_NODES:
+            raise InputError("grid", f"{s_grid.size} x {y_grid.size}", f"{s_grid.size * y_grid.size} nodes, more "
+                             f"than {MAX_TABLE_NODES} (a coarser s or y step, or a smaller range)")
         data, meta = _allocate(model, s_grid.size, y_grid.size)
         S, Y = np.meshgrid(s_grid, y_grid, indexing="ij")
         for flat, rc in enumerate(_rigid_all(model, S.ravel(), Y.ravel())):

@@ -53,7 +53,7 @@ def main(argv=None) -> int:
     except UsageError as exc:
         parser.exit(2, f"turnout-contact {args.command}: error: {exc}\n")
     except InputError as exc:
-        msg = option_message(exc, getattr(args, "option_names", OPTION_NAMES)) or exc
+        msg = option_message(exc, getattr(args, "option_names", OPTION_NAMES), args) or exc
         parser.exit(2, f"turnout-contact {args.command}: error: {msg}\n")
     except (TurnoutContactError, ValueError, OSError) as exc:
         parser.exit(2, f"turnout-contact {args.command}: error: {exc}\n")

@@ -55,16 +55,20 @@ OPTION_NAMES = {
 }
 
 
-def option_message(exc, names: dict = OPTION_NAMES) -> str | None:
+def option_message(exc, names: dict = OPTION_NAMES, args=None) -> str | None:
     """An :class:`InputError` told with the option the user typed, or None if no option sets it.
 
-    ``--back-to-back 900: is below the valid range (valid: [1000, 1700])``.
+    ``--back-to-back 900: is below the valid range (valid: [1000, 1700])``. A file or
+    name option shows what was typed (``args``), not the name the library gave it.
     """
     from ..errors import plain
     option = names.get(getattr(exc, "name", None))
     if option is None:
         return None
     value = plain(exc.value)
+    typed = getattr(args, option.lstrip("-").replace("-", "_"), None) if args is not None else None
+    if isinstance(typed, str):
+        value = typed
     if isinstance(value, float):
         text = str(int(value)) if value.is_integer() and abs(value) < 1e15 else repr(value)
     else:

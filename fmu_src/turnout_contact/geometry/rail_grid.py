@@ -10,12 +10,15 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..errors import InputError
 from ..profiles.profile import Profile
 
 #: height given to grid points where a rail is absent (mm, far below anything)
 ABSENT = 1.0e6
 #: anything above this is "no rail here"
 ABSENT_LIMIT = 1.0e5
+#: most points of a rail grid (200 mm at 0.05 mm is 4001)
+MAX_RAIL_GRID_POINTS = 1_000_000
 
 
 class RailGridSpec:
@@ -26,7 +29,11 @@ class RailGridSpec:
     def __init__(self, y0: float = -130.0, y1: float = 70.0, dy: float = 0.05):
         self.y0 = float(y0)
         self.dy = float(dy)
+        if not (dy > 0.0 and y1 > y0):
+            raise InputError("rail grid", (y0, y1, dy), "needs y1 > y0 and a positive step")
         self.n = int(round((y1 - y0) / dy)) + 1
+        if self.n > MAX_RAIL_GRID_POINTS:
+            raise InputError("rail grid", (y0, y1, dy), f"{self.n} points, more than {MAX_RAIL_GRID_POINTS}")
 
     @property
     def y(self) -> np.ndarray:

@@ -17,7 +17,13 @@ from functools import cached_property
 
 import numpy as np
 
+from ..errors import InputError
 from ..profiles.profile import Profile
+
+#: most samples of one wheel profile (2 m at the default 0.1 mm; a wheel spans about 140 mm):
+#: the trace-line arrays of a batch of cases grow with it, so a profile in the wrong unit
+#: (micrometres: 1.4e8 mm) is refused here instead of exhausting the memory
+MAX_WHEEL_SAMPLES = 20_000
 
 
 @dataclass(frozen=True)
@@ -50,6 +56,11 @@ class WheelSamples:
                      step_mm: float = 0.1) -> "WheelSamples":
         y0, y1 = profile.domain
         n = int(np.floor((y1 - y0) / step_mm)) + 1
+        if n > MAX_WHEEL_SAMPLES:
+            raise InputError("wheel", profile.name or "<unnamed>",
+                             f"the wheel profile spans {y1 - y0:.4g} mm laterally: {n} samples at "
+                             f"{step_mm:g} mm, more than {MAX_WHEEL_SAMPLES} (a wheel spans about 140 mm; "
+                             "is the file's length unit right?)")
         y = y0 + step_mm * np.arange(n)
         z = profile.height(y)
         slope = profile.slope(y)

@@ -26,6 +26,8 @@ from ..errors import InputError
 
 #: samples closer than this (mm) in y are merged into one
 MERGE_TOL_MM = 1e-9
+#: most points :meth:`Profile.resampled` makes (0.1 um steps over a 100 mm head)
+MAX_RESAMPLED_POINTS = 1_000_000
 
 KINDS = ("rail", "wheel")
 
@@ -168,7 +170,13 @@ class Profile:
     def resampled(self, step: float = 0.1, y_range: tuple[float, float] | None = None) -> "Profile":
         """Resample on a uniform lateral grid of ``step`` mm."""
         y0, y1 = self.domain if y_range is None else y_range
+        if not (math.isfinite(step) and step > 0.0):
+            raise InputError("step", step, "the resampling step must be a positive number of mm")
         n = max(int(math.ceil((y1 - y0) / step)) + 1, 3)
+        if n > MAX_RESAMPLED_POINTS:
+            raise InputError("step", step, f"resampling {self._name or 'the profile'!r} over {y1 - y0:.4g} mm "
+                             f"at this step gives {n} points, more than {MAX_RESAMPLED_POINTS}",
+                             f">= {(y1 - y0) / (MAX_RESAMPLED_POINTS - 1):.3g} mm")
         yy = np.linspace(y0, y1, n)
         return self._new(yy, self.height(yy))
 

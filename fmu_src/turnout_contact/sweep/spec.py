@@ -12,6 +12,9 @@ _CASES_PER_CHUNK = 250
 
 MODE_NAMES = {True: "considered", False: "ignored"}
 
+#: most rows of one sweep: the rows are assembled in memory (about 2 kB each)
+MAX_SWEEP_ROWS = 2_000_000
+
 
 @dataclass(frozen=True)
 class Chunk:
@@ -60,6 +63,13 @@ class SweepSpec:
             if not vals:
                 raise ValueError(f"sweep {name}: no values")
             object.__setattr__(self, name, vals if name == "modes" else tuple(float(v) for v in vals))
+        if self.n_rows > MAX_SWEEP_ROWS:
+            from ..errors import InputError
+            sizes = " x ".join(str(len(v)) for v in (self.s, self.y, self.load, self.yaw, self.modes,
+                                                     *self.params.values()))
+            raise InputError("sweep grid", f"{sizes} = {self.n_rows} rows",
+                             f"more than {MAX_SWEEP_ROWS} rows (s x y x load x yaw x modes x parameter "
+                             "values): split it into several sweeps")
 
     @property
     def n_rows(self) -> int:
