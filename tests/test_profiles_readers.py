@@ -203,8 +203,8 @@ def test_load_profile_dispatch(tmp_path):
     for p in profiles:
         assert p.kind == "wheel"  # the text files: guessed from the flange tip inside the profile
         assert np.allclose(p.y, Y) and np.allclose(p.z, Z)
-    with pytest.warns(ProfileOrientationWarning, match="z positive upward"):  # a wheel called a rail
-        assert load_profile(str(tmp_path / "w.dat"), kind="rail").kind == "rail"
+    with pytest.raises(ProfileFileError, match="z positive upward.*a wheel profile given as a rail"):
+        load_profile(str(tmp_path / "w.dat"), kind="rail")                 # a wheel called a rail
 
 
 def test_load_profile_errors(tmp_path):

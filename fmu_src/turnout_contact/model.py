@@ -86,6 +86,30 @@ def input_files(panel="cn60_18", wheel="lma", plain_rail=None, **_other) -> list
     return files
 
 
+def _check_not_inclined_twice(rail, rail_cant, cant: float) -> None:
+    """A rail drawn inclined already must not get the cant on top without the user saying so.
+
+    With the default cant (``rail_cant=None``) such a rail is refused: its shape says
+    it is inclined, but asymmetric wear looks the same, so the choice is the user's
+    (0 to use it as drawn, or the cant to add). A cant given explicitly is applied,
+    with a warning.
+    """
+    from .profiles import ProfileOrientationWarning, rail_inclination
+    from .profiles.orientation import INCLINED_TAN
+    tilt = rail_inclination(rail)
+    if not abs(tilt) >= INCLINED_TAN:    # also NaN: no head to measure
+        return
+    seen = (f"rail profile {rail.name!r} looks drawn inclined already (its crown's symmetry axis is "
+            f"tilted 1:{1.0 / abs(tilt):.0f})")
+    if rail_cant is None:
+        raise InputError("rail_cant", None, f"{seen}; the default 1:40 cant would incline it twice. Give the "
+                         "cant: 0 uses it as drawn (rail_cant = 0; command line: --cant 0), another value "
+                         "is added to it")
+    import warnings
+    warnings.warn(f"{seen}; the cant 1:{1.0 / cant:.0f} given is added to it", ProfileOrientationWarning,
+                  stacklevel=4)
+
+
 def _check_flag(name: str, value) -> bool:
     """A yes/no option: bool, numpy bool or the integers 0/1 (FMI Booleans arrive as ints)."""
     if isinstance(value, (bool, np.bool_)):
@@ -136,6 +160,7 @@ class ContactModel:
             rail = _resolve_profile(plain_rail, "rail", "plain_rail", profile_unit)
             cant = 1.0 / 40.0 if rail_cant is None else rail_cant
             if cant:
+                _check_not_inclined_twice(rail, rail_cant, cant)
                 rail = rail.rotated(math.atan(cant))
             self.panel = PlainRail(rail, name=f"plain:{rail.name}", gauge_height_mm=gauge_height_mm)
         else:

@@ -69,6 +69,9 @@ def option_message(exc, names: dict = OPTION_NAMES, args=None) -> str | None:
     typed = getattr(args, option.lstrip("-").replace("-", "_"), None) if args is not None else None
     if isinstance(typed, str):
         value = typed
+    if value is None:      # an option left at its default
+        msg = f"{option} not given: {exc.reason}"
+        return msg + (f" (valid: {exc.valid})" if exc.valid else "")
     if isinstance(value, float):
         text = str(int(value)) if value.is_integer() and abs(value) < 1e15 else repr(value)
     else:

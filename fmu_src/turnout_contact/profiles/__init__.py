@@ -14,7 +14,8 @@ from pathlib import Path
 from typing import Callable
 
 from ..errors import InputError, ProfileFileError
-from .orientation import ProfileOrientationWarning, flange_side, gauge_side, guess_kind, oriented
+from .orientation import (ProfileOrientationWarning, flange_side, gauge_side, guess_kind, looks_upside_down,
+                          oriented, rail_inclination, upside_down_reason)
 from .profile import KINDS, Profile
 from .lma import lma as lma_wheel
 from .rail_heads import canted, chn60, rail_60e1
@@ -24,7 +25,8 @@ from .text import ProfileUnitWarning, read_csv, read_text
 
 __all__ = [
     "Profile", "load_profile", "BUILTIN_PROFILES", "read_simpack", "read_text", "read_csv",
-    "oriented", "gauge_side", "flange_side", "ProfileOrientationWarning", "ProfileUnitWarning",
+    "oriented", "gauge_side", "flange_side", "rail_inclination", "looks_upside_down",
+    "ProfileOrientationWarning", "ProfileUnitWarning",
     "chn60", "rail_60e1", "canted", "s1002_wheel", "lma_wheel",
 ]
 
@@ -79,4 +81,6 @@ def load_profile(source, kind: str | None = None, unit: str | None = None) -> Pr
             guessed = guess_kind(profile)
             if guessed != profile.kind:
                 profile = Profile(profile.y, profile.z, kind=guessed, name=profile.name)
+    if looks_upside_down(profile):
+        raise ProfileFileError(path, upside_down_reason(profile))
     return oriented(profile)

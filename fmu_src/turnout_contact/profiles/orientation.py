@@ -4,6 +4,13 @@ Files come in both side conventions. After a reader has honoured the file's
 own flags, :func:`oriented` finds the gauge face of a rail or the flange of a
 wheel from the shape and, if it lies at +y, mirrors the profile about
 ``y = 0`` (so a wheel's taping line at y = 0 stays there) and warns.
+
+A profile drawn with z positive upward is refused, rail or wheel alike: a
+mirror in y keeps every height, but a sign flip of z is a guess about the file
+(a wheel given as a rail looks like an upside-down rail), and solving on it
+gives no right answer. :func:`rail_inclination` measures how far a rail head
+is tilted (a file drawn inclined 1:40 already, like the Manchester benchmark's
+UIC60), so that the model does not incline it twice.
 """
 from __future__ import annotations
 
@@ -11,6 +18,7 @@ import warnings
 
 import numpy as np
 
+from ..errors import InputError
 from .profile import Profile
 
 #: gauge height band used to compare the two flanks of a rail (mm below the top)
@@ -20,6 +28,13 @@ FLANK_BAND_MM = (14.0, 18.0)
 SYMMETRY_TOL_MM = 0.05
 #: a rail whose both ends are this much higher than its deepest inner point is taken as z-up
 UPSIDE_DOWN_MM = 5.0
+#: a wheel whose highest inner point (its flange tip, if z is up) lies this much above both
+#: ends is taken as z-up (a flange is 25-36 mm high; a tread and flange back vary by < 10 mm)
+WHEEL_UPSIDE_DOWN_MM = 12.0
+#: depth below the top (mm) of the chord whose midpoint is the head centre for the tilt
+TILT_CHORD_DEPTH_MM = 10.0
+#: a rail head tilted more than this (tan) is taken as drawn inclined (half of 1:40)
+INCLINED_TAN = 1.0 / 80.0
 
 
 class ProfileOrientationWarning(UserWarning):
@@ -89,11 +104,29 @@ def guess_kind(profile: Profile) -> str:
 
 
 def looks_upside_down(profile: Profile) -> bool:
-    """True for a rail whose cut ends lie well above its interior (z up?)."""
-    if profile.kind != "rail":
-        return False
-    deepest_inside = profile.z[1:-1].max()
-    return max(profile.z[0], profile.z[-1]) < deepest_inside - UPSIDE_DOWN_MM
+    """True for a profile that looks drawn with z positive upward.
+
+    A rail's cut ends then lie well above its interior (its head top looks like
+    the deepest point); a wheel's flange tip looks like a peak far above both ends.
+    """
+    z = profile.z
+    if profile.kind == "rail":
+        return max(z[0], z[-1]) < z[1:-1].max() - UPSIDE_DOWN_MM
+    shallowest_inside = z[1:-1].min()
+    return (min(z[0], z[-1]) > shallowest_inside + WHEEL_UPSIDE_DOWN_MM
+            and z[1:-1].max() < max(z[0], z[-1]) + UPSIDE_DOWN_MM)
+
+
+def upside_down_reason(profile: Profile) -> str:
+    """Why :func:`looks_upside_down` says so, and what to do, for an error message."""
+    if profile.kind == "rail":
+        seen = "the rail's cut ends lie above its middle"
+        other = "; or is it a wheel profile given as a rail?"
+    else:
+        seen = "the wheel's flange tip points up (a peak above both ends)"
+        other = ""
+    return (f"{seen}: is z positive upward in the file? The project reads z positive downward; "
+            f"negate z in the file (Simpack: mirror.z = 1){other}")
 
 
 def oriented(profile: Profile) -> Profile:
@@ -101,14 +134,11 @@ def oriented(profile: Profile) -> Profile:
 
     Mirrors about y = 0 and warns with :class:`ProfileOrientationWarning`
     when the feature is found at +y; returns the profile unchanged otherwise.
-    A rail that looks upside down (z up) is only warned about: the project
-    reads z positive downward and does not guess a sign flip.
+    A profile that looks upside down (z up) raises :class:`InputError`: the
+    project reads z positive downward and does not guess a sign flip.
     """
     if looks_upside_down(profile):
-        warnings.warn(
-            f"profile {profile.name!r}: the rail's cut ends lie above its middle; is z positive "
-            f"upward in the file? (z must be positive downward)", ProfileOrientationWarning, stacklevel=2)
-        return profile
+        raise InputError("profile", profile.name or "<unnamed>", upside_down_reason(profile))
     if profile.kind == "rail":
         side, feature = gauge_side(profile), "gauge face"
     else:
@@ -119,3 +149,49 @@ def oriented(profile: Profile) -> Profile:
         f"profile {profile.name!r}: {feature} found at +y; mirrored about y = 0 to the project "
         f"convention ({feature} at -y)", ProfileOrientationWarning, stacklevel=2)
     return profile.mirrored()
+
+
+def rail_inclination(profile: Profile) -> float:
+    """Tilt (tan) of a rail head's symmetry axis: 0 for a head drawn upright, about 1/40
+    for one drawn inclined 1:40 toward the track centre (positive: field side up).
+
+    The tilt is the rotation that brings the crown's top midway between the two
+    flanks ``TILT_CHORD_DEPTH_MM`` below it (an upright head is symmetric). NaN
+    where the profile has no such chord (a cut-off head). Wear that is not
+    symmetric shows as tilt too: a measure for a warning, not a correction.
+    """
+    def offset(angle: float) -> float:
+        q = profile.rotated(-angle, profile.top()) if angle else profile
+        y_top, z_top = q.top()
+        level = z_top + TILT_CHORD_DEPTH_MM
+        left = _level_crossing(q.y, q.z, level)
+        right = -_level_crossing(-q.y[::-1], q.z[::-1], level)
+        return y_top - 0.5 * (left + right)
+
+    lo, hi = -0.1, 0.1
+    try:
+        f_lo, f_hi = offset(lo), offset(hi)
+    except InputError:
+        return float("nan")
+    if not (np.isfinite(f_lo) and np.isfinite(f_hi)) or (f_lo > 0) == (f_hi > 0):
+        return float("nan")
+    for _ in range(24):     # bisection to 1e-8
+        mid = 0.5 * (lo + hi)
+        f_mid = offset(mid)
+        if not np.isfinite(f_mid):
+            return float("nan")
+        if (f_mid > 0) == (f_lo > 0):
+            lo, f_lo = mid, f_mid
+        else:
+            hi = mid
+    return float(np.tan(0.5 * (lo + hi)))
+
+
+def _level_crossing(y: np.ndarray, z: np.ndarray, level: float) -> float:
+    """y where the samples, walked from index 0, first rise to ``z <= level`` (NaN if never)."""
+    above = np.flatnonzero(z <= level)
+    if above.size == 0 or above[0] == 0:
+        return float("nan")
+    i = int(above[0])
+    t = (z[i - 1] - level) / (z[i - 1] - z[i])
+    return float(y[i - 1] + t * (y[i] - y[i - 1]))
