@@ -210,3 +210,25 @@ def test_cli_panel_with_a_slices_file(slcs_dir, capsys):
         main(["panel", "--s", "5.8", "--panel", str(slcs_dir / "switch.slcs")])
     assert e.value.code == 2
     assert "slices switch.slcs" in capsys.readouterr().err
+
+
+def test_readme_panel_file_example_reads(tmp_path, own_frame_sections):
+    """The README's panel-file example is a panel file that loads (its files made here)."""
+    import re
+    from pathlib import Path
+    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text()
+    section = readme.split("## Panel files", 1)[1].split("\n## ", 1)[0]
+    body = re.search(r"```text\n(.*?)```", section, re.S).group(1)
+    parametric, _ = own_frame_sections
+    positions = []
+    for line in body.splitlines():
+        words = line.split("%")[0].split()
+        if len(words) == 2 and words[0] == "stock":
+            _write_profile(tmp_path / words[1], parametric.stock_rail(0.0), unit="m")
+        elif len(words) == 2 and words[0][0].isdigit():
+            s = float(words[0])
+            positions.append(s)
+            _write_profile(tmp_path / words[1], parametric.switch_rail(s).shifted(parametric.top_width(s)), unit="m")
+    panel = load_panel(_panel_file(tmp_path, body))
+    assert panel.name == "my_panel" and panel.section_s == tuple(positions) and len(positions) >= 2
+    assert "slices switch.slcs" in section and "stock stock_rail.txt" in section
