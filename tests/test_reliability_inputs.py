@@ -454,3 +454,11 @@ def test_moderate_yaw_is_sane_across_the_panel(model):
         for s in (0.0, 2.0, 5.2, 5.8, 6.4, 11.0):
             for y in np.arange(-8.0, 12.01, 2.0):
                 assert_sane(model.solve(s, float(y), Q, yaw_mrad=yaw, relative_motion=False), Q)
+
+
+@pytest.mark.parametrize("value", ["km", "M", 1000])
+def test_profile_unit_is_mm_m_or_not_given(value):
+    with pytest.raises(InputError) as e:
+        ContactModel(profile_unit=value)
+    assert e.value.name == "profile_unit"
+    assert ContactModel(profile_unit="").describe()["profile_unit"] is None

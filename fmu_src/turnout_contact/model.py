@@ -128,7 +128,7 @@ class ContactModel:
     (plain track), inclined by ``rail_cant`` (1:40 by default; 0 keeps an
     already inclined rail file as it is). ``profile_unit`` ('mm' or 'm') is the
     length unit of plain text and CSV files given for ``wheel`` and ``plain_rail``
-    (default mm, with a warning if a profile's size suggests metres).
+    (None or '' : mm, with a warning if a profile's size suggests metres).
     """
 
     def __init__(self, panel="cn60_18", wheel="lma", *, back_to_back_mm: float = 1353.0,
@@ -139,6 +139,10 @@ class ContactModel:
                  plain_rail=None, profile_unit: str | None = None, material: Material | None = None,
                  candidates: CandidateSettings | None = None, flange_back_y_mm: float | None = None,
                  cache_size: int = 512):
+        if profile_unit == "":      # an FMU string parameter left empty: not given
+            profile_unit = None
+        if profile_unit is not None and profile_unit not in ("mm", "m"):
+            raise InputError("profile_unit", profile_unit, "unknown length unit", "'mm', 'm' or None")
         self.material = Material() if material is None else material
         self.foundation = WinklerFoundation(pad_stiffness_N_per_mm, fastener_spacing_mm,
                                             rail_E_MPa, rail_I_mm4)
