@@ -197,6 +197,9 @@ def test_an_edited_profile_file_is_solved_again_not_reused(tmp_path):
     assert first.solved_chunks == 1
     same_again = run_sweep(spec, out=tmp_path / "out", progress=False)
     assert same_again.reused_chunks == 1 and same_again.solved_chunks == 0
+    import hashlib
+    record = json.loads((tmp_path / "out" / "sweep.json").read_text())["inputs"]["input_files"]
+    assert record == {str(wheel): hashlib.sha256(wheel.read_bytes()).hexdigest()}
     _wheel_file(wheel, load_profile("s1002"))           # the same name, another wheel
     edited = run_sweep(spec, out=tmp_path / "out", progress=False)
     assert edited.solved_chunks == 1 and edited.reused_chunks == 0

@@ -127,7 +127,8 @@ class SweepSpec:
     def to_dict(self) -> dict:
         return {"s_m": list(self.s), "y_mm": list(self.y), "load_N": list(self.load),
                 "yaw_mrad": list(self.yaw), "modes": [MODE_NAMES[m] for m in self.modes],
-                "model": dict(self.model), "params": {k: list(v) for k, v in self.params.items()},
+                "model": dict(self.model), "input_files": dict(self.input_digests()),
+                "params": {k: list(v) for k, v in self.params.items()},
                 "s_per_chunk": self.chunk_size_s(), "n_rows": self.n_rows}
 
 
