@@ -183,7 +183,8 @@ def test_a_slices_file_alone_names_what_is_missing_and_python_can_give_the_stock
 
 
 @pytest.mark.parametrize("edit, line, words", [
-    (lambda t: t.replace("   4                 NSLC", "   5                 NSLC"), 15, ["slice 5 of NSLC = 5", "S_SLC 'profile file'"]),
+    (lambda t: t.replace("   4                 NSLC", "   5                 NSLC"), 15,
+     ["slice 5 of NSLC = 5", "S_SLC 'profile file'"]),
     (lambda t: t.replace("   1                 S_METHOD", "   3                 S_METHOD"), 6, ["S_METHOD = 3"]),
     (lambda t: t.replace("   3.0    'sec1.txt'", "   0.5    'sec1.txt'"), 10, ["must increase", "500 mm"]),
     (lambda t: t.replace("   3.0    'sec1.txt'", "   3.0    sec1.txt"), 10, ["S_SLC 'profile file'"]),

@@ -321,7 +321,8 @@ SOLVE = ["solve", "--s", "5.8", "--y", "3", "--load", "80000"]
 @pytest.mark.parametrize("extra, words", [
     (["--yaw", "nan"], ["--yaw", "'nan'"]), (["--yaw", "500"], ["--yaw 500:", "[-15, 15]"]),
     (["--pad-stiffness", "0"], ["--pad-stiffness", "'0'"]), (["--pad-stiffness", "-5"], ["--pad-stiffness", "'-5'"]),
-    (["--wheel-radius", "0"], ["--wheel-radius", "'0'"]), (["--wheel-radius", "100"], ["--wheel-radius 100:", "[200, 800]"]),
+    (["--wheel-radius", "0"], ["--wheel-radius", "'0'"]),
+    (["--wheel-radius", "100"], ["--wheel-radius 100:", "[200, 800]"]),
     (["--gauge", "2000"], ["--gauge 2000:", "[1000, 1700]"]),
     (["--back-to-back", "900"], ["--back-to-back 900:"]),
     (["--back-to-back", "1.353"], ["--back-to-back 1.353:", "[1000, 1700]"]),

@@ -126,7 +126,8 @@ class ContactModel:
     ``panel`` is a panel object, a built-in panel name (``cn60_18``) or a panel
     file. ``plain_rail`` (a profile or name) replaces the panel by a plain rail
     (plain track), inclined by ``rail_cant`` (1:40 by default; 0 keeps an
-    already inclined rail file as it is). ``profile_unit`` ('mm' or 'm') is the
+    already inclined rail file as it is; a rail drawn inclined is refused with
+    the default, see :func:`turnout_contact.profiles.rail_inclination`). ``profile_unit`` ('mm' or 'm') is the
     length unit of plain text and CSV files given for ``wheel`` and ``plain_rail``
     (None or '' : mm, with a warning if a profile's size suggests metres).
     """

@@ -41,7 +41,8 @@ from .tables import CN60_18_LOWERING, CN60_18_WIDTH, KeyTable
 
 __all__ = [
     "SwitchPanel", "ParametricPanel", "DataPanel", "KeyTable", "load_panel", "cn60_18",
-    "read_panel_file", "read_slices_panel", "panel_file_sources", "describe_section", "format_section", "BUILTIN_PANELS",
+    "read_panel_file", "read_slices_panel", "panel_file_sources", "describe_section", "format_section",
+    "BUILTIN_PANELS",
     "CN60_18_WIDTH", "CN60_18_LOWERING", "GAUGE_HEIGHT_MM", "SectionRangeWarning",
 ]
 
