@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from turnout_contact.errors import InputError, ProfileFileError
-from turnout_contact.profiles import (ProfileOrientationWarning, ProfileUnitWarning, load_profile, read_csv,
+from turnout_contact.profiles import (ProfileUnitWarning, load_profile, read_csv,
                                       read_simpack, read_text, s1002_wheel)
 
 from _profile_tools import write_simpack
