@@ -38,7 +38,7 @@ INCLINED_TAN = 1.0 / 80.0
 
 
 class ProfileOrientationWarning(UserWarning):
-    """A profile was mirrored to put its gauge face / flange at -y (or looks upside down)."""
+    """A profile was mirrored to put its gauge face / flange at -y, or a rail drawn inclined gets a cant."""
 
 
 def _flank_run(profile: Profile, side: int, band: tuple[float, float]) -> float | None:
