@@ -48,14 +48,66 @@ def _resolve_panel(panel, cant):
     return load_panel(panel, cant=cant)
 
 
-def _resolve_profile(p, kind, name):
+def _resolve_profile(p, kind, name, unit=None):
     import os
     from .profiles import Profile, load_profile
     if isinstance(p, Profile):
         return p
     if not isinstance(p, (str, os.PathLike)):
         raise InputError(name, p, f"expected a built-in {kind} profile name, a profile file or a Profile")
-    return load_profile(p, kind=kind)
+    if not str(p).strip():
+        raise InputError(name, str(p), f"empty {kind} profile name", _builtin_names(kind))
+    return load_profile(p, kind=kind, unit=unit)
+
+
+def _builtin_names(kind: str) -> str:
+    from .profiles import BUILTIN_PROFILES
+    names = [n for n, f in BUILTIN_PROFILES.items() if f().kind == kind]
+    return ", ".join(names) + " or a profile file"
+
+
+def input_files(panel="cn60_18", wheel="lma", plain_rail=None, **_other) -> list:
+    """The files a :class:`ContactModel` of these options is read from (built-ins read none).
+
+    The same rules as the readers: a name is a built-in unless a file of that name
+    exists; a panel file brings the files it names (stock rail, sections, slices).
+    Used to key results on what the files hold, not on their names.
+    """
+    import os
+    from pathlib import Path
+    from .panel import panel_file_sources
+    files = []
+    for value in (wheel, plain_rail):
+        if isinstance(value, (str, os.PathLike)) and str(value).strip() and Path(value).is_file():
+            files.append(Path(value))
+    if plain_rail is None and isinstance(panel, (str, os.PathLike)) and str(panel).strip() \
+            and Path(panel).is_file():
+        files += panel_file_sources(panel)
+    return files
+
+
+def _check_not_inclined_twice(rail, rail_cant, cant: float) -> None:
+    """A rail drawn inclined already must not get the cant on top without the user saying so.
+
+    With the default cant (``rail_cant=None``) such a rail is refused: its shape says
+    it is inclined, but asymmetric wear looks the same, so the choice is the user's
+    (0 to use it as drawn, or the cant to add). A cant given explicitly is applied,
+    with a warning.
+    """
+    from .profiles import ProfileOrientationWarning, rail_inclination
+    from .profiles.orientation import INCLINED_TAN
+    tilt = rail_inclination(rail)
+    if not abs(tilt) >= INCLINED_TAN:    # also NaN: no head to measure
+        return
+    seen = (f"rail profile {rail.name!r} looks drawn inclined already (its crown's symmetry axis is "
+            f"tilted 1:{1.0 / abs(tilt):.0f})")
+    if rail_cant is None:
+        raise InputError("rail_cant", None, f"{seen}; the default 1:40 cant would incline it twice. Give the "
+                         "cant: 0 uses it as drawn (rail_cant = 0; command line: --cant 0), another value "
+                         "is added to it")
+    import warnings
+    warnings.warn(f"{seen}; the cant 1:{1.0 / cant:.0f} given is added to it", ProfileOrientationWarning,
+                  stacklevel=4)
 
 
 def _check_flag(name: str, value) -> bool:
@@ -74,7 +126,10 @@ class ContactModel:
     ``panel`` is a panel object, a built-in panel name (``cn60_18``) or a panel
     file. ``plain_rail`` (a profile or name) replaces the panel by a plain rail
     (plain track), inclined by ``rail_cant`` (1:40 by default; 0 keeps an
-    already inclined rail file as it is).
+    already inclined rail file as it is; a rail drawn inclined is refused with
+    the default, see :func:`turnout_contact.profiles.rail_inclination`). ``profile_unit`` ('mm' or 'm') is the
+    length unit of plain text and CSV files given for ``wheel`` and ``plain_rail``
+    (None or '' : mm, with a warning if a profile's size suggests metres).
     """
 
     def __init__(self, panel="cn60_18", wheel="lma", *, back_to_back_mm: float = 1353.0,
@@ -82,14 +137,18 @@ class ContactModel:
                  gauge_height_mm: float = 16.0, pad_stiffness_N_per_mm: float = 25.0e3,
                  fastener_spacing_mm: float = 600.0, rail_E_MPa: float = 206000.0,
                  rail_I_mm4: float = 3.217e7, rail_cant: float | None = None,
-                 plain_rail=None, material: Material | None = None,
+                 plain_rail=None, profile_unit: str | None = None, material: Material | None = None,
                  candidates: CandidateSettings | None = None, flange_back_y_mm: float | None = None,
                  cache_size: int = 512):
+        if profile_unit == "":      # an FMU string parameter left empty: not given
+            profile_unit = None
+        if profile_unit is not None and profile_unit not in ("mm", "m"):
+            raise InputError("profile_unit", profile_unit, "unknown length unit", "'mm', 'm' or None")
         self.material = Material() if material is None else material
         self.foundation = WinklerFoundation(pad_stiffness_N_per_mm, fastener_spacing_mm,
                                             rail_E_MPa, rail_I_mm4)
         self.track = Track(gauge_mm=gauge_mm, gauge_height_mm=gauge_height_mm)
-        wheel_profile = _resolve_profile(wheel, "wheel", "wheel")
+        wheel_profile = _resolve_profile(wheel, "wheel", "wheel", profile_unit)
         self.wheelset = Wheelset(wheel_profile, back_to_back_mm=back_to_back_mm,
                                  radius_mm=wheel_radius_mm, flange_back_y_mm=flange_back_y_mm)
         self._options = dict(panel=panel if isinstance(panel, str) else getattr(panel, "name", str(panel)),
@@ -99,13 +158,14 @@ class ContactModel:
                              fastener_spacing_mm=fastener_spacing_mm, rail_E_MPa=rail_E_MPa,
                              rail_I_mm4=rail_I_mm4, rail_cant=rail_cant,
                              plain_rail=None if plain_rail is None else str(getattr(plain_rail, "name", plain_rail)),
-                             flange_back_y_mm=flange_back_y_mm)
+                             flange_back_y_mm=flange_back_y_mm, profile_unit=profile_unit)
         if rail_cant is not None:
             check_real("rail_cant", rail_cant, lo=-0.2, hi=0.2)
         if plain_rail is not None:
-            rail = _resolve_profile(plain_rail, "rail", "plain_rail")
+            rail = _resolve_profile(plain_rail, "rail", "plain_rail", profile_unit)
             cant = 1.0 / 40.0 if rail_cant is None else rail_cant
             if cant:
+                _check_not_inclined_twice(rail, rail_cant, cant)
                 rail = rail.rotated(math.atan(cant))
             self.panel = PlainRail(rail, name=f"plain:{rail.name}", gauge_height_mm=gauge_height_mm)
         else:
@@ -113,6 +173,7 @@ class ContactModel:
         self.geometry = RigidGeometry(self.wheelset, self.panel, self.track, candidates)
         self._laws: OrderedDict = OrderedDict()
         self._cache_size = cache_size
+        self._noted: set[str] = set()     # section-range notes already warned about
 
     def describe(self) -> dict:
         """The options this model was built with (JSON-friendly), e.g. for table files."""
@@ -172,6 +233,7 @@ class ContactModel:
             s_m, y_mm, yaw_mrad, load_N, opposite_load_N)
         relative_motion = _check_flag("relative_motion", relative_motion)
         opposite_wheel = _check_flag("opposite_wheel", opposite_wheel)
+        self._note_range(s_m)
         entry = self._rigid_and_laws(s_m, y_mm, yaw_mrad)
         return self._solve_loaded(entry, load_N, relative_motion, opposite_load_N, opposite_wheel)
 
@@ -187,6 +249,9 @@ class ContactModel:
         opposite_wheel = _check_flag("opposite_wheel", opposite_wheel)
         for k in range(s.size):
             _check_case(s[k], y[k], psi[k], q[k], None)
+        if s.size:
+            self._note_range(float(s.min()))
+            self._note_range(float(s.max()))
         # the batch holds on to its entries (cached ones taken first): a batch larger than
         # the cache would otherwise evict them before use and solve its cases again
         keys = [(float(s[k]), float(y[k]), float(psi[k])) for k in range(s.size)]
@@ -208,6 +273,16 @@ class ContactModel:
             if progress is not None:
                 progress(1)
         return out
+
+    def _note_range(self, s_m: float) -> None:
+        """Warn (once per model and kind) where ``s`` is outside the panel's sections."""
+        note = getattr(self.panel, "range_note", None)
+        found = note(s_m) if note is not None else None
+        if found is not None and found[0] not in self._noted:
+            import warnings
+            from .panel import SectionRangeWarning
+            self._noted.add(found[0])
+            warnings.warn(found[1], SectionRangeWarning, stacklevel=3)
 
     def _solve_loaded(self, entry, load_N, relative_motion, opposite_load_N, opposite_wheel=True) -> Solution:
         rigid, panel_laws, opp_laws = entry
@@ -292,9 +367,21 @@ def solve(s_m: float, y_mm: float, load_N: float, yaw_mrad: float = 0.0, relativ
 _MODELS: OrderedDict = OrderedDict()
 
 
+def _files_state(options: dict) -> tuple:
+    """Size and modification time of the model's input files: an edited file is read again."""
+    out = []
+    for f in input_files(**options):
+        try:
+            st = f.stat()
+            out.append((str(f), st.st_size, st.st_mtime_ns))
+        except OSError:
+            out.append((str(f), None, None))
+    return tuple(out)
+
+
 def _cached_model(**options) -> ContactModel:
     try:
-        key = tuple(sorted(options.items()))
+        key = (tuple(sorted(options.items())), _files_state(options))
         hash(key)
     except TypeError:
         return ContactModel(**options)

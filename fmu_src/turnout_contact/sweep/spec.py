@@ -5,11 +5,15 @@ import hashlib
 import itertools
 import json
 from dataclasses import dataclass, field
+from pathlib import Path
 
 #: a chunk's rigid geometry must fit the model's cache so both modes reuse it
 _CASES_PER_CHUNK = 250
 
 MODE_NAMES = {True: "considered", False: "ignored"}
+
+#: most rows of one sweep: the rows are assembled in memory (about 2 kB each)
+MAX_SWEEP_ROWS = 2_000_000
 
 
 @dataclass(frozen=True)
@@ -24,6 +28,7 @@ class Chunk:
     load: tuple
     yaw: tuple
     modes: tuple          # relative_motion flags
+    inputs: tuple = ()    # (file, content hash) of each file the model is read from
 
     @property
     def n_rows(self) -> int:
@@ -31,10 +36,14 @@ class Chunk:
 
     @property
     def key(self) -> str:
-        """Content hash: the same cases with the same model and package version give the same key."""
+        """Content hash: the same cases with the same model, the same input file contents and
+        package version give the same key (an edited profile or panel file gives a new one)."""
         from .. import __version__
-        return _digest({"version": __version__, "model": self.model, "s": self.s, "y": self.y,
-                        "load": self.load, "yaw": self.yaw, "modes": self.modes})
+        what = {"version": __version__, "model": self.model, "s": self.s, "y": self.y,
+                "load": self.load, "yaw": self.yaw, "modes": self.modes}
+        if self.inputs:     # (built-in models read no file: their keys stay as they were)
+            what["inputs"] = self.inputs
+        return _digest(what)
 
 
 @dataclass(frozen=True)
@@ -54,6 +63,13 @@ class SweepSpec:
             if not vals:
                 raise ValueError(f"sweep {name}: no values")
             object.__setattr__(self, name, vals if name == "modes" else tuple(float(v) for v in vals))
+        if self.n_rows > MAX_SWEEP_ROWS:
+            from ..errors import InputError
+            sizes = " x ".join(str(len(v)) for v in (self.s, self.y, self.load, self.yaw, self.modes,
+                                                     *self.params.values()))
+            raise InputError("sweep grid", f"{sizes} = {self.n_rows} rows",
+                             f"more than {MAX_SWEEP_ROWS} rows (s x y x load x yaw x modes x parameter "
+                             "values): split it into several sweeps")
 
     @property
     def n_rows(self) -> int:
@@ -73,6 +89,7 @@ class SweepSpec:
         names = sorted(self.params)
         combos = itertools.product(*(self.params[n] for n in names)) if names else [()]
         step = self.chunk_size_s()
+        inputs = self.input_digests()
         out = []
         for combo in combos:
             param_items = tuple(zip(names, combo))
@@ -80,8 +97,23 @@ class SweepSpec:
             for a in range(0, len(self.s), step):
                 out.append(Chunk(index=len(out), model=model, params=param_items,
                                  s=self.s[a:a + step], y=self.y, load=self.load, yaw=self.yaw,
-                                 modes=self.modes))
+                                 modes=self.modes, inputs=inputs))
         return out
+
+    def input_digests(self) -> tuple:
+        """``(file, sha256 of its content)`` of each file the model is read from, in order.
+
+        (``--param`` values are numbers: only the fixed model options name files.)
+        """
+        from ..model import input_files
+        out = []
+        for f in input_files(**self.model):
+            try:
+                digest = hashlib.sha256(Path(f).read_bytes()).hexdigest()
+            except OSError as exc:       # reading the model reports it; keep the key defined
+                digest = f"unreadable: {exc.strerror or exc}"
+            out.append((str(f), digest))
+        return tuple(out)
 
     @property
     def run_id(self) -> str:
@@ -89,12 +121,14 @@ class SweepSpec:
         from .. import __version__
         return _digest({"version": __version__, "s": self.s, "y": self.y, "load": self.load,
                         "yaw": self.yaw, "modes": self.modes, "model": sorted(self.model.items()),
+                        "inputs": self.input_digests(),
                         "params": sorted(self.params.items()), "chunk": self.chunk_size_s()})
 
     def to_dict(self) -> dict:
         return {"s_m": list(self.s), "y_mm": list(self.y), "load_N": list(self.load),
                 "yaw_mrad": list(self.yaw), "modes": [MODE_NAMES[m] for m in self.modes],
-                "model": dict(self.model), "params": {k: list(v) for k, v in self.params.items()},
+                "model": dict(self.model), "input_files": dict(self.input_digests()),
+                "params": {k: list(v) for k, v in self.params.items()},
                 "s_per_chunk": self.chunk_size_s(), "n_rows": self.n_rows}
 
 
