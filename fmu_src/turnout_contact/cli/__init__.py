@@ -6,21 +6,25 @@ and exit code 2, as argparse does for its own errors.
 """
 from __future__ import annotations
 
-import argparse
+import importlib
+import os
+import signal
 import sys
-import warnings
+import threading
 
 from ..errors import TurnoutContactError
-from . import figures_cmd, panel_cmd, profile_cmd, solve_cmd, sweep_cmd, table_cmd
 
-COMMANDS = [profile_cmd, panel_cmd, solve_cmd, sweep_cmd, figures_cmd, table_cmd]
+#: the subcommand modules, imported inside main() so that a Ctrl-C while they load is handled too
+COMMANDS = ["profile_cmd", "panel_cmd", "solve_cmd", "sweep_cmd", "figures_cmd", "table_cmd"]
 
 
 class UsageError(Exception):
     """A bad command-line value; the message names the option."""
 
 
-def build_parser() -> argparse.ArgumentParser:
+def build_parser():
+    import argparse
+
     from .. import __version__
     p = argparse.ArgumentParser(
         prog="turnout-contact",
@@ -29,25 +33,60 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--version", action="version", version=f"turnout-contact {__version__}")
     sub = p.add_subparsers(dest="command", metavar="COMMAND")
     sub.required = True
-    for mod in COMMANDS:
-        mod.register(sub)
+    for name in COMMANDS:
+        importlib.import_module(f".{name}", __name__).register(sub)
     return p
 
 
+#: exit code of a command ended by Ctrl-C (128 + SIGINT, as a shell reports it)
+EXIT_INTERRUPTED = 130
+
+
 def main(argv=None) -> int:
-    parser = build_parser()
-    args = parser.parse_args(argv)
-    warnings.simplefilter("default")
-    warnings.formatwarning = lambda msg, cat, *a, **k: f"warning: {msg}\n"
+    """Run the command ``argv`` (default: this process's arguments) and return its exit code.
+
+    A Ctrl-C at any moment ends it with one line and exit code 130. Run as the command
+    (``argv`` None), a Ctrl-C once the work is over (while the interpreter shuts down) is
+    ignored, so it can neither print a traceback nor turn a finished run into a failure.
+    """
+    command = None
     try:
-        return int(args.run(args) or 0)
-    except UsageError as exc:
-        parser.exit(2, f"turnout-contact {args.command}: error: {exc}\n")
-    except (TurnoutContactError, ValueError, OSError) as exc:
-        parser.exit(2, f"turnout-contact {args.command}: error: {exc}\n")
-    except KeyboardInterrupt:
-        parser.exit(130, "interrupted\n")
+        parser = build_parser()
+        args = parser.parse_args(argv)
+        command = args.command
+        import warnings
+        warnings.simplefilter("default")
+        # for developers, not users (a Ctrl-C during an import leaves a file to the collector)
+        warnings.simplefilter("ignore", ResourceWarning)
+        warnings.formatwarning = lambda msg, cat, *a, **k: f"warning: {msg}\n"
+        try:
+            return int(args.run(args) or 0)
+        except UsageError as exc:
+            parser.exit(2, f"turnout-contact {command}: error: {exc}\n")
+        except (TurnoutContactError, ValueError, OSError) as exc:
+            parser.exit(2, f"turnout-contact {command}: error: {exc}\n")
+    except KeyboardInterrupt as exc:
+        if argv is None:
+            _ignore_sigint()   # a second Ctrl-C must not turn the one line into a traceback
+        note = f" ({exc.args[0]})" if exc.args else ""
+        sys.stderr.write(f"turnout-contact{' ' + command if command else ''}: interrupted{note}\n")
+        if argv is None:
+            # the work is stopped and its files closed: leave now, with 130, rather than through
+            # the interpreter's shutdown (half a second with numba loaded, and an interrupt
+            # that reached a nested evaluation makes CPython end itself by SIGINT instead)
+            sys.stdout.flush()
+            sys.stderr.flush()
+            os._exit(EXIT_INTERRUPTED)
+        sys.exit(EXIT_INTERRUPTED)
+    finally:
+        if argv is None:
+            _ignore_sigint()
     return 0
+
+
+def _ignore_sigint() -> None:
+    if threading.current_thread() is threading.main_thread():
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -1,8 +1,6 @@
 """``turnout-contact profile``: what the tool thinks a profile is."""
 from __future__ import annotations
 
-import numpy as np
-
 from .options import positive_float
 
 
@@ -48,6 +46,7 @@ def describe_profile(prof) -> str:
             except ValueError as exc:
                 lines.append(f"  gauge face {depth:g} mm below the top: {exc}")
     else:
+        import numpy as np
         i = int(np.argmax(prof.z))
         lines.append(f"  flange tip y = {prof.y[i]:.3f} mm, flange height {prof.z[i] - float(prof.height(0.0)):.3f} mm "
                      "above the taping line (y = 0)")

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import argparse
 import sys
-
+from pathlib import Path
 
 
 def register(sub) -> None:
@@ -74,8 +74,12 @@ def run(args) -> int:
     from ..sweep import run_sweep
     spec = spec_from_args(args)
     _check_model(spec)
-    result = run_sweep(spec, out=args.out, scheduler=args.scheduler, workers=args.workers,
-                       progress=not args.no_progress)
+    try:
+        result = run_sweep(spec, out=args.out, scheduler=args.scheduler, workers=args.workers,
+                           progress=not args.no_progress)
+    except KeyboardInterrupt:
+        raise KeyboardInterrupt(f"finished chunks are kept in {Path(args.out) / 'chunks'}; "
+                                "the same command resumes") from None
     errors = sum(1 for r in result.rows if r["state"] == "error")
     rate = len(result.rows) / result.seconds if result.seconds > 0 else float("inf")
     print(f"{len(result.rows)} rows ({errors} errors) in {result.seconds:.2f} s ({rate:.0f} rows/s); "

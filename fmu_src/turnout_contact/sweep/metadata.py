@@ -7,6 +7,8 @@ import sys
 import time
 from pathlib import Path
 
+from .table import atomic_path
+
 
 def versions() -> dict:
     import numpy
@@ -38,5 +40,6 @@ def write_run_json(path, spec, result, scheduler: str | None, workers: int | Non
         "files": [Path(f).name for f in result.files],
     }
     path = Path(path)
-    path.write_text(json.dumps(record, indent=2) + "\n")
+    with atomic_path(path) as tmp:
+        tmp.write_text(json.dumps(record, indent=2) + "\n")
     return path

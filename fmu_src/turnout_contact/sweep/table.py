@@ -8,6 +8,7 @@ from __future__ import annotations
 import csv
 import math
 import os
+from contextlib import contextmanager
 from pathlib import Path
 
 TEXT_COLUMNS = ("state", "mode", "error")
@@ -53,6 +54,20 @@ def _text(v) -> str:
 _CASTS = {"str": _text, "bool": bool, "int": int, "float": float}
 
 
+@contextmanager
+def atomic_path(path):
+    """A temporary name beside ``path`` to write to: renamed to ``path`` when the block
+    ends normally, removed when it does not (an error or a Ctrl-C leaves no temporary file)."""
+    path = Path(path)
+    tmp = path.with_name(path.name + f".tmp{os.getpid()}")
+    try:
+        yield tmp
+        os.replace(tmp, path)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
+
+
 def write_csv(path, rows, columns=None, typed: bool = False) -> Path:
     """Write rows atomically (a half-written file never carries the final name).
 
@@ -60,14 +75,12 @@ def write_csv(path, rows, columns=None, typed: bool = False) -> Path:
     """
     path = Path(path)
     columns = columns_of(rows) if columns is None else columns
-    tmp = path.with_name(path.name + f".tmp{os.getpid()}")
-    with open(tmp, "w", newline="") as fh:
+    with atomic_path(path) as tmp, open(tmp, "w", newline="") as fh:
         w = csv.writer(fh)
         w.writerow(columns)
         # normalised rows hold their values in column order; csv writes floats with
         # str(), which is repr() for floats: the exact number round-trips
         w.writerows(r.values() for r in (rows if typed else normalised(rows, columns)))
-    os.replace(tmp, path)
     return path
 
 
@@ -108,9 +121,8 @@ def write_parquet(path, rows, columns=None, typed: bool = False) -> Path:
     norm = rows if typed else normalised(rows, columns)
     table = pa.table({c: [r[c] for r in norm] for c in columns}, schema=schema)
     path = Path(path)
-    tmp = path.with_name(path.name + f".tmp{os.getpid()}")
-    pq.write_table(table, tmp)
-    os.replace(tmp, path)
+    with atomic_path(path) as tmp:
+        pq.write_table(table, tmp)
     return path
 
 
