@@ -276,8 +276,11 @@ def _check_case(s_m, y_mm, yaw_mrad, load_N, opposite_load_N):
 
 
 def solve(s_m: float, y_mm: float, load_N: float, yaw_mrad: float = 0.0, relative_motion: bool = True,
-          *, model: ContactModel | None = None, **model_options) -> Solution:
+          *, opposite_load_N: float | None = None, opposite_wheel: bool = True,
+          model: ContactModel | None = None, **model_options) -> Solution:
     """Solve one case; builds a :class:`ContactModel` from ``model_options`` unless given one.
+
+    The case's keywords are those of :meth:`ContactModel.solve`.
 
     Building the model costs far more than a solve: for repeated solves build a
     ``ContactModel`` once (or pass ``model=``).
@@ -286,7 +289,8 @@ def solve(s_m: float, y_mm: float, load_N: float, yaw_mrad: float = 0.0, relativ
         model = _cached_model(**model_options)
     elif model_options:
         raise InputError("model_options", sorted(model_options), "give either model= or model options, not both")
-    return model.solve(s_m, y_mm, load_N, yaw_mrad=yaw_mrad, relative_motion=relative_motion)
+    return model.solve(s_m, y_mm, load_N, yaw_mrad=yaw_mrad, relative_motion=relative_motion,
+                       opposite_load_N=opposite_load_N, opposite_wheel=opposite_wheel)
 
 
 _MODELS: OrderedDict = OrderedDict()

@@ -51,8 +51,9 @@ def main(argv=None) -> int:
     """
     command = None
     try:
+        from .options import joined_negative_values
         parser = build_parser()
-        args = parser.parse_args(argv)
+        args = parser.parse_args(joined_negative_values(sys.argv[1:] if argv is None else list(argv)))
         command = args.command
         import warnings
         warnings.simplefilter("default")

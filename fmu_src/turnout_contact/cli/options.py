@@ -3,6 +3,29 @@ from __future__ import annotations
 
 import argparse
 import math
+import re
+
+#: a value that starts with a minus sign and a digit: ``-2``, ``-2:14:0.1``, ``-.5,0,.5``
+_NEGATIVE_VALUE = re.compile(r"-\.?\d")
+
+
+def joined_negative_values(argv: list[str]) -> list[str]:
+    """``--y -2:14:0.1`` as ``--y=-2:14:0.1``.
+
+    argparse takes a word that starts with ``-`` for an option unless it looks like a
+    plain negative number, so a range or list with a negative start would be refused
+    ("expected one argument"). No option of this command starts with a digit, so such
+    a word after an option is joined to it as the option's value.
+    """
+    out: list[str] = []
+    for word in argv:
+        prev = out[-1] if out else ""
+        if (_NEGATIVE_VALUE.match(word) and prev.startswith("--") and "=" not in prev
+                and len(prev) > 2):
+            out[-1] = f"{prev}={word}"
+        else:
+            out.append(word)
+    return out
 
 
 def finite_float(text: str) -> float:
@@ -67,14 +90,30 @@ def add_model_options(p: argparse.ArgumentParser) -> None:
     g.add_argument("--rail-I", type=positive_float, default=3.217e7, metavar="MM4")
 
 
-def model_from_args(args):
-    """Build the ContactModel the model options describe."""
-    from ..model import ContactModel
+def model_keywords(args) -> dict:
+    """The ContactModel keywords the model options describe."""
     kw = dict(wheel=args.wheel_profile, back_to_back_mm=args.back_to_back,
               wheel_radius_mm=args.wheel_radius, gauge_mm=args.gauge,
               gauge_height_mm=args.gauge_height, pad_stiffness_N_per_mm=args.pad_stiffness,
               fastener_spacing_mm=args.fastener_spacing, rail_E_MPa=args.rail_E,
               rail_I_mm4=args.rail_I, rail_cant=args.cant)
     if args.plain:
-        return ContactModel(plain_rail=args.rail_profile, **kw)
-    return ContactModel(panel=args.panel, **kw)
+        kw["plain_rail"] = args.rail_profile
+    else:
+        kw["panel"] = args.panel
+    return kw
+
+
+#: model option -> ContactModel keyword, for messages that name what the user typed
+OPTION_OF_KEYWORD = {"wheel": "--wheel-profile", "back_to_back_mm": "--back-to-back",
+                     "wheel_radius_mm": "--wheel-radius", "gauge_mm": "--gauge",
+                     "gauge_height_mm": "--gauge-height", "pad_stiffness_N_per_mm": "--pad-stiffness",
+                     "fastener_spacing_mm": "--fastener-spacing", "rail_E_MPa": "--rail-E",
+                     "rail_I_mm4": "--rail-I", "rail_cant": "--cant", "plain_rail": "--plain",
+                     "panel": "--panel"}
+
+
+def model_from_args(args):
+    """Build the ContactModel the model options describe."""
+    from ..model import ContactModel
+    return ContactModel(**model_keywords(args))

@@ -5,6 +5,8 @@ import argparse
 import sys
 from pathlib import Path
 
+from .options import OPTION_OF_KEYWORD, add_model_options, model_keywords
+
 
 def register(sub) -> None:
     from ..sweep.params import param_help
@@ -28,8 +30,6 @@ def register(sub) -> None:
                        help="only the mode where stock and switch rail move together")
     p.add_argument("--param", action="append", default=[], metavar="NAME=VALUES",
                    help="a model parameter, fixed or swept (repeatable); names listed below")
-    p.add_argument("--panel", default="cn60_18", metavar="NAME|FILE", help="panel (default cn60_18)")
-    p.add_argument("--wheel-profile", default="lma", metavar="NAME|FILE", help="wheel profile (default lma)")
     p.add_argument("--scheduler", default=None, metavar="processes|local|tcp://HOST:PORT",
                    help="where chunks run: default in-process; 'processes' on a pool of worker "
                         "processes here; 'local' on a Dask LocalCluster here; an address on a Dask cluster")
@@ -39,6 +39,7 @@ def register(sub) -> None:
                    help="sections per chunk (default: about 250 cases per chunk)")
     p.add_argument("--out", required=True, metavar="DIR", help="output folder")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    add_model_options(p)
     p.set_defaults(run=run)
 
 
@@ -49,11 +50,13 @@ def spec_from_args(args):
         axes = {name: tuple(parse_values(getattr(args, name), f"--{name}"))
                 for name in ("s", "y", "load", "yaw")}
         params: dict = {}
+        typed: dict = {}    # keyword -> the name the user typed
         for text in args.param:
             key, values = parse_param(text)
             if key in params:
                 raise GridError(f"--param: {key} given twice")
             params[key] = values
+            typed[key] = text.partition("=")[0].strip()
     except GridError as exc:
         raise UsageError(str(exc)) from None
     if args.scheduler is not None and args.scheduler not in ("processes", "local") and "://" not in args.scheduler:
@@ -64,10 +67,24 @@ def spec_from_args(args):
     if args.s_per_chunk is not None and args.s_per_chunk < 1:
         raise UsageError(f"--s-per-chunk {args.s_per_chunk}: must be at least 1")
     modes = (True, False) if args.both_modes else ((False,) if args.ignore_relative_motion else (True,))
-    model = {"panel": args.panel, "wheel": args.wheel_profile}
+    model = _fixed_model(args)
+    for key in params:
+        if key in model:
+            raise UsageError(f"--param {typed[key]}: also fixed by {OPTION_OF_KEYWORD[key]}; give one of them")
     # a value fixed by --param stays a column too, so the table says what was used
     return SweepSpec(s=axes["s"], y=axes["y"], load=axes["load"], yaw=axes["yaw"], modes=modes,
                      model=model, params=params, s_per_chunk=args.s_per_chunk)
+
+
+def _fixed_model(args) -> dict:
+    """The model options as ContactModel keywords: the profiles always, the numbers where
+    they differ from the model's defaults (so a default run keeps its chunk keys)."""
+    import inspect
+
+    from ..model import ContactModel
+    defaults = {k: p.default for k, p in inspect.signature(ContactModel).parameters.items()}
+    return {k: v for k, v in model_keywords(args).items()
+            if k in ("panel", "wheel", "plain_rail") or v != defaults.get(k)}
 
 
 def run(args) -> int:
