@@ -47,48 +47,109 @@ def summary(cols: dict[str, np.ndarray], label: str = "") -> str:
     return "\n".join(lines)
 
 
+#: one colour per parameter setting (relative motion on, off, ...); drawn opaque, so two
+#: settings on top of each other never blend into a third colour
+SETTING_COLOURS = ("tab:blue", "tab:orange", "tab:green", "tab:purple")
+RAIL_STYLES = {"stock": "-", "switch": "--"}
+
+
+def run_label_parts(label: str) -> tuple[str, str]:
+    """``"fmpy, relative motion on"`` -> ``("fmpy", "relative motion on")``: engine and setting."""
+    engine, sep, setting = label.partition(", ")
+    return (engine, setting) if sep else ("", label)
+
+
+def run_styles(labels) -> dict[str, dict]:
+    """Plot keywords per run: colour by setting; the first engine as lines (a later setting
+    narrower, on top), every other engine as hollow markers on them, so runs that agree
+    stay visible and one setting is never hidden under the other."""
+    parts = {label: run_label_parts(label) for label in labels}
+    settings = list(dict.fromkeys(setting for _, setting in parts.values()))
+    engines = list(dict.fromkeys(engine for engine, _ in parts.values()))
+    styles = {}
+    for label, (engine, setting) in parts.items():
+        k = settings.index(setting)
+        style = dict(color=SETTING_COLOURS[k % len(SETTING_COLOURS)], alpha=1.0, zorder=2 + k)
+        if engines.index(engine) == 0:
+            style.update(lw=max(2.4 - 0.9 * k, 0.9))
+        else:
+            style.update(ls="none", marker="o", ms=4, mfc="none", mew=0.9, zorder=5 + k)
+        styles[label] = style
+    return styles
+
+
+def _legend(ax, runs, styles, extra=()) -> None:
+    """Legend naming each setting by its colour (and each engine by its line or marker)."""
+    from matplotlib.lines import Line2D
+    handles, seen = [], set()
+    for label in runs:
+        engine, setting = run_label_parts(label)
+        st = styles[label]
+        if setting not in seen:
+            seen.add(setting)
+            handles.append(Line2D([], [], color=st["color"], lw=2.4, label=setting))
+    engines = list(dict.fromkeys(run_label_parts(label)[0] for label in runs))
+    if len(engines) > 1:
+        handles.append(Line2D([], [], color="k", lw=1.5, label=f"{engines[0]} (lines)"))
+        for e in engines[1:]:
+            handles.append(Line2D([], [], color="k", ls="none", marker="o", mfc="none", label=f"{e} (markers)"))
+    ax.legend(handles=handles + list(extra), fontsize=7, loc="best")
+
+
 def plot(runs: dict[str, dict[str, np.ndarray]], png: Path) -> None:
+    """Write :func:`figure` of ``runs`` as a PNG."""
+    import matplotlib.pyplot as plt
+    fig = figure(runs)
+    png = Path(png)
+    png.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(png, dpi=100)
+    plt.close(fig)
+
+
+def figure(runs: dict[str, dict[str, np.ndarray]]):
     """Switch share, forces, contact positions and wheelset displacement against section
-    position. Colour: run; line style: rail (solid stock, dashed switch). Later runs are
-    drawn thinner so that runs which agree stay visible on top of each other."""
+    position. Colour: parameter setting (relative motion on, off); line style: rail (solid
+    stock, dashed switch); a second engine as markers on the first one's lines."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     from matplotlib.lines import Line2D
 
+    styles = run_styles(runs)
     fig, ax = plt.subplots(5, 1, figsize=(8, 13), sharex=True)
-    for i, (label, c) in enumerate(runs.items()):
+    for label, c in runs.items():
         s = c["vehicle.section_position"]
-        kw = dict(color=f"C{i}", lw=max(2.8 - 0.8 * i, 0.8), alpha=0.8)
-        ax[0].plot(s, c["contact.switch_share"], label=label, **kw)
-        for rail, ls in (("stock", "-"), ("switch", "--")):
+        kw = dict(styles[label])
+        if "marker" in kw:
+            kw["markevery"] = max(1, len(s) // 60)
+        marker_only = kw.get("ls") == "none"
+        ax[0].plot(s, c["contact.switch_share"], **kw)
+        for rail, ls in RAIL_STYLES.items():
             loaded = c[f"contact.{rail}_vertical_force"] > 0.0
-            ax[1].plot(s, 1e-3 * c[f"contact.{rail}_vertical_force"], ls, **kw)
-            ax[2].plot(s, 1e-3 * c[f"contact.{rail}_lateral_force"], ls, **kw)
+            rail_kw = kw if marker_only else dict(kw, ls=ls)
+            ax[1].plot(s, 1e-3 * c[f"contact.{rail}_vertical_force"], **rail_kw)
+            ax[2].plot(s, 1e-3 * c[f"contact.{rail}_lateral_force"], **rail_kw)
             # a rail without contact reports y = 0: leave a gap instead
-            ax[3].plot(s, np.where(loaded, 1e3 * c[f"contact.{rail}_contact_y"], np.nan), ls, **kw)
-        ax[4].plot(s, 1e3 * c["wheelset.lateral_displacement"], "-", **kw)
-        ax[4].plot(s, 1e3 * c["wheelset.wheelset_position"], ":", **kw)
+            ax[3].plot(s, np.where(loaded, 1e3 * c[f"contact.{rail}_contact_y"], np.nan), **rail_kw)
+        ax[4].plot(s, 1e3 * c["wheelset.lateral_displacement"], **kw)
+        ax[4].plot(s, 1e3 * c["wheelset.wheelset_position"], **(kw if marker_only else dict(kw, ls=":")))
     ax[0].set_ylabel("switch share [-]")
     ax[1].set_ylabel("vertical force\non rail [kN]")
     ax[2].set_ylabel("lateral force on rail,\nto field side [kN]")
     ax[3].set_ylabel("contact y,\nstock rail frame [mm]")
     ax[4].set_ylabel("wheelset lateral [mm]")
     ax[4].set_xlabel("section position from switch rail tip [m]")
-    ax[0].legend(fontsize=7, loc="best")
-    rails = [Line2D([], [], color="k", ls="-", label="stock rail"), Line2D([], [], color="k", ls="--", label="switch rail")]
+    _legend(ax[0], runs, styles)
+    rails = [Line2D([], [], color="k", ls=ls, label=f"{rail} rail") for rail, ls in RAIL_STYLES.items()]
     for a in ax[1:4]:
-        a.legend(handles=rails, fontsize=7, loc="best")
-    ax[4].legend(handles=[Line2D([], [], color="k", ls="-", label="against the rails (contact input)"),
-                          Line2D([], [], color="k", ls=":", label="against the bogie")], fontsize=7, loc="best")
+        _legend(a, runs, styles, rails)
+    _legend(ax[4], runs, styles, [Line2D([], [], color="k", ls="-", label="against the rails (contact input)"),
+                                  Line2D([], [], color="k", ls=":", label="against the bogie")])
     for a in ax:
         a.grid(True, alpha=0.3)
     fig.tight_layout()
-    png = Path(png)
-    png.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(png, dpi=100)
-    plt.close(fig)
+    return fig
 
 
 def agreement(a: dict[str, np.ndarray], b: dict[str, np.ndarray]) -> dict[str, tuple[float, float]]:

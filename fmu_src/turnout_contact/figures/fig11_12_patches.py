@@ -22,39 +22,63 @@ def draw(out, ctx) -> list:
     files = []
     for number, mode in ((11, True), (12, False)):
         sols = ctx.solve_many([SECTION_M] * len(Y_MM), Y_MM, relative_motion=mode)
-        files.append(_draw_mode(out, ctx, number, mode, sols))
+        fig = patch_figure(number, mode, sols, ctx.load_N)
+        files.append(save(fig, out, f"fig{number}_patches_{'considered' if mode else 'ignored'}"))
     return files
 
 
-def _draw_mode(out, ctx, number, mode, sols):
-    from matplotlib import colors
-    pmax_all = max([c.max_pressure_MPa for s in sols for c in s.contacts if c.rail in SIDES] + [1.0])
-    norm = colors.Normalize(0.0, pmax_all)
-    fig = new_figure(10, 11)
-    axes = fig.subplots(len(Y_MM), 2)
-    mesh = None
-    for row, sol in enumerate(sols):
-        for col, rail in enumerate(SIDES):
-            ax = axes[row, col]
+def patch_panels(sols) -> list[list[tuple[str, list]]]:
+    """Per solution (row), the rails that touch, each with its contacts in contact: [(rail, contacts)]."""
+    rows = []
+    for sol in sols:
+        row = []
+        for rail in SIDES:
             contacts = [c for c in sol.on(rail) if c.patch is not None and c.patch.in_contact]
+            if contacts:
+                row.append((rail, contacts))
+        rows.append(row)
+    return rows
+
+
+def patch_figure(number: int, mode: bool, sols, load_N: float):
+    """The patches of ``sols`` (one row each), switch rail left and stock rail right.
+
+    Each panel has its own colour scale, from 0 to its largest pressure: the peaks of
+    the cases differ fourfold (about 1,500 to 6,000 MPa), and on one scale most patches
+    would be the same blue. A rail without contact gets no panel; its row's title says so.
+    """
+    rows = patch_panels(sols)
+    shown = [k for k, row in enumerate(rows) if row]
+    fig = new_figure(10, 2.75 * max(len(shown), 1) + 0.5)
+    grid = fig.add_gridspec(max(len(shown), 1), len(SIDES))
+    for r, k in enumerate(shown):
+        sol = sols[k]
+        touching = {rail for rail, _ in rows[k]}
+        for rail, contacts in rows[k]:
+            ax = fig.add_subplot(grid[r, SIDES.index(rail)])
+            pmax = max(c.max_pressure_MPa for c in contacts)
+            norm = _panel_norm(contacts)
+            mesh = None
             for c in contacts:
-                mesh = _draw_patch(ax, c, norm) or mesh
-            pmax = max((c.max_pressure_MPa for c in contacts), default=0.0)
-            head = f"{rail} rail, y = {sol.y_mm:g} mm: "
-            ax.set_title(head + (f"p_max = {pmax:.0f} MPa" if contacts else "no contact"), fontsize=9)
-            if not contacts:
-                ax.text(0.5, 0.5, "no contact", ha="center", va="center", transform=ax.transAxes, color="0.5")
-                ax.set_xticks([])
-                ax.set_yticks([])
+                mesh = _draw_patch(ax, c, norm)
+            others = [o for o in SIDES if o not in touching]
+            note = "".join(f"; {o} rail: no contact" for o in others)
+            ax.set_title(f"{rail} rail, y = {sol.y_mm:g} mm: p_max = {pmax:.0f} MPa{note}", fontsize=9)
             ax.set_xlabel("lateral position on the rail (mm)", fontsize=8)
             ax.set_ylabel("rolling x (mm)", fontsize=8)
             ax.grid(alpha=0.3)
             ax.set_aspect("equal", adjustable="datalim")
-    if mesh is not None:
-        fig.colorbar(mesh, ax=axes, label="normal pressure (MPa)", shrink=0.6)
+            fig.colorbar(mesh, ax=ax, label="pressure (MPa)", shrink=0.85)
+    missing = [f"{sols[k].y_mm:g}" for k, row in enumerate(rows) if not row]
     fig.suptitle(f"Fig. {number} - contact patches at s = {SECTION_M} m, {MODE_TITLES[mode]}, "
-                 f"Q = {ctx.load_N / 1e3:g} kN")
-    return save(fig, out, f"fig{number}_patches_{'considered' if mode else 'ignored'}")
+                 f"Q = {load_N / 1e3:g} kN" + (f" (no contact at y = {', '.join(missing)} mm)" if missing else ""))
+    return fig
+
+
+def _panel_norm(contacts):
+    """Colour limits of one panel: 0 to the largest pressure of its patches."""
+    from matplotlib import colors
+    return colors.Normalize(0.0, max(c.max_pressure_MPa for c in contacts))
 
 
 def _draw_patch(ax, c, norm):
