@@ -132,6 +132,8 @@ def run_shell(command: str, cwd: Path, timeout: float = 600) -> subprocess.Compl
 @pytest.mark.parametrize("block, command", list(cases()))
 def test_documented_code_runs_as_written(block, command, workdir, request):
     if command is not None:
+        if ".venv/bin/activate" in command and not (workdir / ".venv").exists():
+            pytest.skip("these tests do not run in a virtual environment: nothing to activate")
         proc = run_shell(command, workdir)
         what = command
     else:
