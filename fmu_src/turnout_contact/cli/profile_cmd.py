@@ -48,6 +48,7 @@ def describe_profile(prof) -> str:
             except ValueError as exc:
                 lines.append(f"  gauge face {depth:g} mm below the top: {exc}")
     else:
+        import numpy as np
         i = int(np.argmax(prof.z))
         lines.append(f"  flange tip y = {prof.y[i]:.3f} mm, flange height {prof.z[i] - float(prof.height(0.0)):.3f} mm "
                      "above the taping line (y = 0)")

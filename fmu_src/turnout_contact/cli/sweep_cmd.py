@@ -3,8 +3,9 @@ from __future__ import annotations
 
 import argparse
 import sys
+from pathlib import Path
 
-from .options import OPTION_NAMES, add_unit_option
+from .options import OPTION_NAMES, OPTION_OF_KEYWORD, add_model_options, model_keywords
 
 
 def register(sub) -> None:
@@ -29,9 +30,6 @@ def register(sub) -> None:
                        help="only the mode where stock and switch rail move together")
     p.add_argument("--param", action="append", default=[], metavar="NAME=VALUES",
                    help="a model parameter, fixed or swept (repeatable); names listed below")
-    p.add_argument("--panel", default="cn60_18", metavar="NAME|FILE", help="panel (default cn60_18)")
-    p.add_argument("--wheel-profile", default="lma", metavar="NAME|FILE", help="wheel profile (default lma)")
-    add_unit_option(p)
     p.add_argument("--scheduler", default=None, metavar="processes|local|tcp://HOST:PORT",
                    help="where chunks run: default in-process; 'processes' on a pool of worker "
                         "processes here; 'local' on a Dask LocalCluster here; an address on a Dask cluster")
@@ -41,15 +39,15 @@ def register(sub) -> None:
                    help="sections per chunk (default: about 250 cases per chunk)")
     p.add_argument("--out", required=True, metavar="DIR", help="output folder")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
-    p.set_defaults(run=run, option_names=_option_names())
+    add_model_options(p)
+    p.set_defaults(run=run)
 
 
-def _option_names() -> dict:
-    """Library input names -> sweep options: model parameters come from ``--param NAME=``."""
-    from ..sweep.params import PARAM_NAMES
-    names = {k: v for k, v in OPTION_NAMES.items() if k in ("s_m", "y_mm", "load_N", "yaw_mrad", "panel",
-                                                            "wheel", "unit", "profile_unit")}
-    names.update({keyword: f"--param {short}" for short, keyword in PARAM_NAMES.items()})
+def _option_names(typed: dict) -> dict:
+    """Library input names -> what the user typed: the model options, or ``--param NAME=``
+    for the parameters given that way (``typed``: keyword -> NAME)."""
+    names = dict(OPTION_NAMES)
+    names.update({keyword: f"--param {short}" for keyword, short in typed.items()})
     return names
 
 
@@ -60,11 +58,13 @@ def spec_from_args(args):
         axes = {name: tuple(parse_values(getattr(args, name), f"--{name}"))
                 for name in ("s", "y", "load", "yaw")}
         params: dict = {}
+        typed: dict = {}    # keyword -> the name the user typed
         for text in args.param:
             key, values = parse_param(text)
             if key in params:
                 raise GridError(f"--param: {key} given twice")
             params[key] = values
+            typed[key] = text.partition("=")[0].strip()
     except GridError as exc:
         raise UsageError(str(exc)) from None
     if args.scheduler is not None and args.scheduler not in ("processes", "local") and "://" not in args.scheduler:
@@ -75,20 +75,37 @@ def spec_from_args(args):
     if args.s_per_chunk is not None and args.s_per_chunk < 1:
         raise UsageError(f"--s-per-chunk {args.s_per_chunk}: must be at least 1")
     modes = (True, False) if args.both_modes else ((False,) if args.ignore_relative_motion else (True,))
-    model = {"panel": args.panel, "wheel": args.wheel_profile}
-    if args.unit is not None:
-        model["profile_unit"] = args.unit
+    args.option_names = _option_names(typed)      # error messages name what was typed
+    model = _fixed_model(args)
+    for key in params:
+        if key in model:
+            raise UsageError(f"--param {typed[key]}: also fixed by {OPTION_OF_KEYWORD[key]}; give one of them")
     # a value fixed by --param stays a column too, so the table says what was used
     return SweepSpec(s=axes["s"], y=axes["y"], load=axes["load"], yaw=axes["yaw"], modes=modes,
                      model=model, params=params, s_per_chunk=args.s_per_chunk)
+
+
+def _fixed_model(args) -> dict:
+    """The model options as ContactModel keywords: the profiles always, the numbers where
+    they differ from the model's defaults (so a default run keeps its chunk keys)."""
+    import inspect
+
+    from ..model import ContactModel
+    defaults = {k: p.default for k, p in inspect.signature(ContactModel).parameters.items()}
+    return {k: v for k, v in model_keywords(args).items()
+            if k in ("panel", "wheel", "plain_rail") or v != defaults.get(k)}
 
 
 def run(args) -> int:
     from ..sweep import run_sweep
     spec = spec_from_args(args)
     _check_model(spec)
-    result = run_sweep(spec, out=args.out, scheduler=args.scheduler, workers=args.workers,
-                       progress=not args.no_progress)
+    try:
+        result = run_sweep(spec, out=args.out, scheduler=args.scheduler, workers=args.workers,
+                           progress=not args.no_progress)
+    except KeyboardInterrupt:
+        raise KeyboardInterrupt(f"finished chunks are kept in {Path(args.out) / 'chunks'}; "
+                                "the same command resumes") from None
     errors = sum(1 for r in result.rows if r["state"] == "error")
     rate = len(result.rows) / result.seconds if result.seconds > 0 else float("inf")
     print(f"{len(result.rows)} rows ({errors} errors) in {result.seconds:.2f} s ({rate:.0f} rows/s); "
