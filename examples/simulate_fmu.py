@@ -83,40 +83,9 @@ def print_summary(runs: dict) -> None:
 
 
 def plot(path: Path, runs: dict) -> None:
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    fig, ax = plt.subplots(4, 1, figsize=(9, 11), sharex=True)
-    for mode, res in runs.items():
-        ls = "-" if mode else "--"
-        lab = "considered" if mode else "ignored"
-        s = res["section_position"]
-        ax[0].plot(s, res["switch_share"], ls, label=f"relative motion {lab}")
-        ax[1].plot(s, res["stock_vertical_force"] / 1e3, ls, color="C0", label=f"stock ({lab})")
-        ax[1].plot(s, res["switch_vertical_force"] / 1e3, ls, color="C3", label=f"switch ({lab})")
-        ax[2].plot(s, res["stock_max_pressure"] / 1e6, ls, color="C0", label=f"stock ({lab})")
-        ax[2].plot(s, res["switch_max_pressure"] / 1e6, ls, color="C3", label=f"switch ({lab})")
-        on_st = res["stock_vertical_force"] > 0
-        on_sw = res["switch_vertical_force"] > 0
-        ax[3].plot(s[on_st], res["stock_contact_y"][on_st] * 1e3, "o" if mode else "x", ms=3, color="C0",
-                   label=f"stock ({lab})")
-        ax[3].plot(s[on_sw], res["switch_contact_y"][on_sw] * 1e3, "o" if mode else "x", ms=3, color="C3",
-                   label=f"switch ({lab})")
-    ax2 = ax[0].twinx()
-    ax2.plot(runs[True]["section_position"], runs[True]["lateral_displacement"] * 1e3, ":", color="grey")
-    ax2.set_ylabel("lateral displacement (mm)", color="grey")
-    ax[0].set_ylabel("switch share P_sw / Q")
-    ax[1].set_ylabel("vertical force (kN)")
-    ax[2].set_ylabel("max pressure (MPa)")
-    ax[3].set_ylabel("contact y on rail (mm)")
-    ax[3].set_xlabel("section position from the switch rail tip (m)")
-    for a in ax:
-        a.grid(alpha=0.3)
-        a.legend(fontsize=7, loc="best")
-    fig.suptitle("SwitchPanelContact.fmu simulated with fmpy: CN60-1100-1:18 switch panel, LMA wheel, 80 kN")
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    from turnout_contact.figures.fmu_run import plot_fmu_run
+    plot_fmu_run(path, runs, "SwitchPanelContact.fmu simulated with fmpy: CN60-1100-1:18 switch panel, "
+                             "LMA wheel, 80 kN")
 
 
 def main(argv=None) -> int:

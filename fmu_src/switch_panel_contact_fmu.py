@@ -122,6 +122,22 @@ VARIABLES: tuple[Var, ...] = (
     Var("wheel_approach", "Real", _OUT, _CONT, 0.0, "m", "Normal approach of wheel and rail (elastic)",
         display_unit="mm"),
     Var("wheelset_roll", "Real", _OUT, _CONT, 0.0, "rad", "Wheelset roll angle at equilibrium"),
+    # added later: at the end, so that the value references above stay as they were
+    Var("gauge_height", "Real", _PAR, _TUN, 0.016, "m",
+        "Depth below the rail top at which the track gauge is measured (CN: 16 mm, UIC/EN: 14 mm)", min=0.0,
+        display_unit="mm"),
+    Var("profile_unit", "String", _PAR, _FIX, "", None,
+        "Length unit of plain text/CSV profile files named by panel or wheel_profile: mm or m; empty: mm, "
+        "warned if the profile's size looks like metres"),
+    Var("stock_in_contact", "Boolean", _OUT, _DISC, False, None,
+        "True while the stock rail carries a contact; its position, radius and angle outputs are 0 otherwise"),
+    Var("switch_in_contact", "Boolean", _OUT, _DISC, False, None,
+        "True while the switch rail carries a contact; its position, radius and angle outputs are 0 otherwise"),
+    Var("opposite_rolling_radius", "Real", _OUT, _CONT, 0.0, "m",
+        "Rolling radius of the opposite wheel on its plain rail (rigid contact point)", min=0.0, display_unit="mm"),
+    Var("rolling_radius_difference", "Real", _OUT, _CONT, 0.0, "m",
+        "Rolling radius of the panel-side wheel at its dominant contact minus the opposite wheel's: the basis "
+        "of the equivalent conicity; 0 without contact", display_unit="mm"),
 )
 
 _STATE_CODE = {"none": 0, "stock": 1, "both": 2, "switch": 3}
@@ -130,7 +146,7 @@ _INPUT_MAP = {"s_m": ("section_position", 1.0), "y_mm": ("lateral_displacement",
               "load_N": ("wheel_load", 1.0), "yaw_mrad": ("yaw_angle", 1e3)}
 # ContactModel keyword -> (FMU parameter, factor)
 _MODEL_MAP = {"back_to_back_mm": ("back_to_back", 1e3), "wheel_radius_mm": ("wheel_radius", 1e3),
-              "gauge_mm": ("track_gauge", 1e3), "pad_stiffness_N_per_mm": ("pad_stiffness", 1e-3),
+              "gauge_mm": ("track_gauge", 1e3), "gauge_height_mm": ("gauge_height", 1e3), "pad_stiffness_N_per_mm": ("pad_stiffness", 1e-3),
               "fastener_spacing_mm": ("fastener_spacing", 1e3), "rail_E_MPa": ("rail_youngs_modulus", 1e-6),
               "rail_I_mm4": ("rail_second_moment", 1e12)}
 # per-rail outputs from a ContactResult: (suffix, attribute, factor to SI)
@@ -140,14 +156,14 @@ _POINT_MAP = (("contact_y", "y_rail_mm", 1e-3), ("contact_z", "z_rail_mm", 1e-3)
 # solver argument names (as InputError.name) -> FMU parameter
 _PARAM_OF_SOLVER_NAME = {k: n for k, (n, _) in _MODEL_MAP.items()}
 _PARAM_OF_SOLVER_NAME.update({"radius_mm": "wheel_radius", "rail_cant": "rail_cant", "panel": "panel",
-                              "wheel": "wheel_profile"})
+                              "wheel": "wheel_profile", "profile_unit": "profile_unit"})
 _DEFAULT_CANT = 1.0 / 40.0
 #: exact cases the slave keeps: a host sends new inputs nearly every step, so a case is
 #: rarely met again after a few steps, and each one holds its force laws (about 0.1 MB)
 FMU_CASE_CACHE = 64
 _UNITS = {v.name: v.unit or "" for v in VARIABLES}
 _REAL_PARAMS = tuple(v.name for v in VARIABLES if v.causality is _PAR and v.type == "Real")
-_MODEL_PARAMS = _REAL_PARAMS + ("panel", "wheel_profile", "solver_mode", "table_file")
+_MODEL_PARAMS = _REAL_PARAMS + ("panel", "wheel_profile", "profile_unit", "solver_mode", "table_file")
 
 
 class _BadInput(Exception):
@@ -173,7 +189,6 @@ class SwitchPanelContact(Fmi2Slave):
         self._model = None          # ContactModel, built at exit_initialization_mode
         self._solver = None         # the object whose .solve() runs each step (model or its table)
         self._model_key = None      # parameter values the model was built from
-        self._s_end = None          # last section position of the panel (m), if known
         self._warned: set[str] = set()   # warnings already logged once
 
     # -- FMI life cycle -------------------------------------------------------------------
@@ -213,7 +228,6 @@ class SwitchPanelContact(Fmi2Slave):
         try:
             self._model = self._build_model()
             self._solver = self._pick_solver(self._model)
-            self._s_end = _panel_length_m(self._model)
         except Exception as e:      # bad panel/profile/parameter: keep the host alive
             self._error(f"model not built from the parameters: {self._describe_parameter_error(e)}")
             return False
@@ -231,14 +245,10 @@ class SwitchPanelContact(Fmi2Slave):
         kw = {k: float(getattr(self, n)) * f for k, (n, f) in _MODEL_MAP.items()}
         kw["panel"] = self._resource_path(self.panel)
         kw["wheel"] = self._resource_path(self.wheel_profile)
+        kw["profile_unit"] = self.profile_unit
         cant = float(self.rail_cant)
-        if abs(cant - _DEFAULT_CANT) <= 1e-15:
-            pass    # the solver's own default (1:40): leaves panel files and built-ins as they define it
-        elif _accepts(ContactModel, "rail_cant"):
-            kw["rail_cant"] = cant
-        else:
-            self._warn_once("rail_cant", f"rail_cant = {self.rail_cant!r} ignored: this solver version "
-                                         "has a fixed cant of 1/40")
+        if abs(cant - _DEFAULT_CANT) > 1e-15:
+            kw["rail_cant"] = cant    # else the solver's own default: panel files and built-ins as they define it
         kw["cache_size"] = FMU_CASE_CACHE
         return ContactModel(**kw)
 
@@ -287,12 +297,9 @@ class SwitchPanelContact(Fmi2Slave):
             kw[k] = v * f
         if kw["load_N"] < 0.0:
             raise _BadInput(f"input wheel_load = {self.wheel_load!r} N is negative")
-        if kw["s_m"] < 0.0:
-            self._warn_once("before_tip", f"section_position = {self.section_position!r} m is before the "
-                                          "switch rail tip: the plain stock rail is used")
-        if self._s_end is not None and kw["s_m"] > self._s_end:
-            self._warn_once("past_panel", f"section_position = {self.section_position!r} m is past the panel "
-                                          f"end ({self._s_end} m): the last section is used")
+        # before the tip / past the panel end: the library's rule and text, warned once per model
+        # (through the FMU runtime's warning log), in table mode too
+        self._model.note_range(kw["s_m"])
         kw["relative_motion"] = bool(self.relative_motion)
         return kw
 
@@ -311,6 +318,7 @@ class SwitchPanelContact(Fmi2Slave):
             setattr(self, f"{rail}_vertical_force", float(tot.vertical_N))
             setattr(self, f"{rail}_lateral_force", float(tot.lateral_N))
             dom = tot.dominant
+            setattr(self, f"{rail}_in_contact", dom is not None)
             for suffix, attr, f in _POINT_MAP:
                 setattr(self, f"{rail}_{suffix}", 0.0 if dom is None else float(getattr(dom, attr)) * f)
             # as Solution.scalars(): highest pressure and total area over the rail's contacts
@@ -321,6 +329,8 @@ class SwitchPanelContact(Fmi2Slave):
         self.stock_rail_deflection = float(sol.stock_deflection_mm) * 1e-3
         self.wheel_approach = float(sol.approach_mm) * 1e-3
         self.wheelset_roll = float(sol.roll_rad)
+        self.opposite_rolling_radius = _si_or_zero(sol.opposite_rolling_radius_mm)
+        self.rolling_radius_difference = _si_or_zero(sol.rolling_radius_difference_mm)
 
     def _publish_table(self, ts):
         """Outputs from a table step (turnout_contact.table.TableSolution: per-rail dicts)."""
@@ -410,23 +420,10 @@ class _TableSolver:
                                 relative_motion=relative_motion, opposite_wheel=False)
 
 
+def _si_or_zero(mm: float) -> float:
+    """mm -> m; 0 where the solver has no value (nan: no contact)."""
+    return float(mm) * 1e-3 if math.isfinite(mm) else 0.0
+
+
 def _unit_text(name: str) -> str:
     return f" {_UNITS[name]}" if _UNITS[name] else ""
-
-
-def _accepts(cls, keyword: str) -> bool:
-    import inspect
-    try:
-        return keyword in inspect.signature(cls).parameters
-    except (TypeError, ValueError):
-        return False
-
-
-def _panel_length_m(model) -> Optional[float]:
-    """Last section position in m (SwitchPanel.s_range; beyond it the last section holds), if known."""
-    s_range = getattr(getattr(model, "panel", None), "s_range", None)
-    try:
-        end = float(s_range[1])
-    except (TypeError, IndexError, ValueError):
-        return None
-    return end if math.isfinite(end) else None

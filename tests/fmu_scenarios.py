@@ -43,10 +43,11 @@ def reference(solver_parent: str, points, params=None):
     sys.path.insert(0, solver_parent)
     from turnout_contact.model import ContactModel
     p = dict(pad_stiffness=25e6, fastener_spacing=0.6, rail_youngs_modulus=206e9, rail_second_moment=3.217e-5,
-             wheel_radius=0.43, back_to_back=1.353, track_gauge=1.435, relative_motion=True)
+             wheel_radius=0.43, back_to_back=1.353, track_gauge=1.435, gauge_height=0.016, relative_motion=True)
     p.update(params or {})
     model = ContactModel(panel="cn60_18", wheel="lma", back_to_back_mm=p["back_to_back"] * 1e3,
                          wheel_radius_mm=p["wheel_radius"] * 1e3, gauge_mm=p["track_gauge"] * 1e3,
+                         gauge_height_mm=p["gauge_height"] * 1e3,
                          pad_stiffness_N_per_mm=p["pad_stiffness"] / 1e3,
                          fastener_spacing_mm=p["fastener_spacing"] * 1e3,
                          rail_E_MPa=p["rail_youngs_modulus"] / 1e6, rail_I_mm4=p["rail_second_moment"] * 1e12)
@@ -69,6 +70,10 @@ def reference(solver_parent: str, points, params=None):
             on_rail = [c for c in sol.contacts if c.rail == rail]
             row[f"{rail}_max_pressure"] = max([c.max_pressure_MPa for c in on_rail] + [0.0]) * 1e6
             row[f"{rail}_contact_area"] = sum(c.area_mm2 for c in on_rail) * 1e-6
+            row[f"{rail}_in_contact"] = bool(on_rail)
+        for key, mm in (("opposite_rolling_radius", sol.opposite_rolling_radius_mm),
+                        ("rolling_radius_difference", sol.rolling_radius_difference_mm)):
+            row[key] = mm * 1e-3 if math.isfinite(mm) else 0.0
         out.append({k: float(v) for k, v in row.items()})
     return out
 

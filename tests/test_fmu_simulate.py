@@ -126,6 +126,29 @@ def test_tunable_parameter_change_rebuilds_the_model(fmu):
     _assert_rows_close([r["after"]], _reference([POINTS[1]], params))
 
 
+def test_gauge_height_parameter_sets_up_the_uic_gauge(fmu):
+    """UIC/EN gauge at 14 mm below the rail top (the default is China's 16 mm): as the library."""
+    params = {"gauge_height": 0.014}
+    r = run_fresh("tunable_change", fmu=fmu, params=params, point=list(POINTS[1]))
+    assert r["status"] == 0
+    _assert_rows_close([r["after"]], _reference([POINTS[1]], params))
+    assert r["after"]["wheelset_roll"] != r["before"]["wheelset_roll"]   # the set-up really differs
+
+
+def test_in_contact_flags_and_rolling_radii(sweep_result):
+    """A rail without contact says so (its positions are 0, which is also a valid position);
+    the rolling radius difference is the panel-side radius minus the opposite one."""
+    r = sweep_result
+    for k in range(len(r["time"])):
+        for rail in ("stock", "switch"):
+            assert bool(r[f"{rail}_in_contact"][k]) == (r[f"{rail}_vertical_force"][k] > 0.0), (rail, k)
+        assert 0.40 < r["opposite_rolling_radius"][k] < 0.46
+        radii = [r[f"{rail}_rolling_radius"][k] for rail in ("stock", "switch") if r[f"{rail}_in_contact"][k]]
+        assert any(r["rolling_radius_difference"][k] == pytest.approx(x - r["opposite_rolling_radius"][k], abs=1e-12)
+                   for x in radii)
+    assert any(not x for x in r["stock_in_contact"]) and any(r["stock_in_contact"])   # the sweep crosses over
+
+
 def test_reset_gives_a_fresh_instance(fmu):
     pb = {"pad_stiffness": 60e6, "relative_motion": False}
     r = run_fresh("reset_scenario", fmu=fmu, params_b=pb, point=list(POINTS[1]))
@@ -148,7 +171,7 @@ def test_fmu_state_round_trips_exactly(fmu):
 def test_section_before_tip_or_past_panel_warns_once(fmu):
     r = run_fresh("warn_once", fmu=fmu)
     assert r["statuses"] == [0] * 6
-    warnings = [m[2] for m in r["log"] if m[0] == 1 and "section_position" in m[2]]
+    warnings = [m[2] for m in r["log"] if m[0] == 1 and "section position" in m[2]]
     assert len(warnings) == 2, r["log"]
     assert "before the switch rail tip" in warnings[0] and "past the panel" in warnings[1]
 

@@ -98,11 +98,7 @@ def cases():
                     yield pytest.param(block, command, marks=marks,
                                        id=f"{document}:{block.line + offset} {command.split('#')[0].strip()[:60]}")
             elif block.lang == "python":
-                marks = []
-                if block.section == FMU_SECTION:
-                    marks = [pytest.mark.slow, pytest.mark.xfail(
-                        strict=True, reason="the lead completes this fmpy snippet (issue 18 item 11: "
-                                            "'signal' is undefined); remove this mark then")]
+                marks = [pytest.mark.slow] if block.section == FMU_SECTION else []   # builds the FMU
                 yield pytest.param(block, None, marks=marks, id=f"{document}:{block.line} python")
 
 

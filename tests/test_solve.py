@@ -150,3 +150,17 @@ def test_yaw_is_accepted_and_moves_contacts_off_the_axle_plane(model):
     sol = model.solve(5.8, 3.0, Q, yaw_mrad=5.0)
     assert sum(c.vertical_force_N for c in sol.contacts if c.rail != "opposite") == pytest.approx(Q, rel=1e-6)
     assert any(abs(c.x_offset_mm) > 0.01 for c in sol.contacts)
+
+
+def test_rolling_radius_difference_is_odd_in_y_on_plain_track():
+    """Same wheel and rail on both sides: delta r(-y) = -delta r(y), zero when centred, growing
+    with y; delta r / 2y is the equivalent conicity (LMA on CHN60 1:40: a few hundredths)."""
+    from turnout_contact import ContactModel
+    plain = ContactModel(plain_rail="chn60")
+    dr = {y: plain.solve(s_m=0.0, y_mm=y, load_N=80e3).rolling_radius_difference_mm for y in (0, 1, 2, 3, 4, 5)}
+    assert dr[0] == pytest.approx(0.0, abs=1e-9)
+    for y in (1, 2, 3, 4, 5):
+        assert plain.solve(s_m=0.0, y_mm=-y, load_N=80e3).rolling_radius_difference_mm == pytest.approx(-dr[y],
+                                                                                                           abs=1e-9)
+    assert all(dr[y + 1] > dr[y] for y in range(5))
+    assert 0.01 < dr[2] / (2 * 2) < 0.2

@@ -59,6 +59,8 @@ _CATEGORY = {Status.OK: "logAll", Status.WARNING: "logStatusWarning", Status.DIS
 #: the lock keeps a call whole (warnings capture, log queue) when a master steps instances
 #: from several threads. A threading lock releases the GIL while it waits.
 _lock = threading.RLock()
+#: Python warnings logged per instance at most (a warning whose text changed every step would flood)
+MAX_PYTHON_WARNINGS = 50
 _resource_dirs: list = []      # extraction folders of this build, newest first
 
 
@@ -173,7 +175,7 @@ class Instance:
         self.mode = Mode.INSTANTIATED
         self.time = 0.0
         self.terminate_requested = False
-        self._warned = set()            # places of Python warnings already logged
+        self._warned = set()            # Python warnings already logged
 
     # ---- logging -----------------------------------------------------------------------
     def log(self, status: Status, message: str, category=None):
@@ -215,10 +217,15 @@ class Instance:
             except Exception as e:      # the host keeps running; the message says what failed
                 result, ok = None, False
                 self.error(f"{function}: {type(e).__name__}: {e}")
-        for w in caught:
-            key = (w.category.__name__, w.filename, w.lineno)     # once per place: no flood along a run
-            if key not in self._warned:
-                self._warned.add(key)
+        for w in caught:        # each text once per place, and not more than a bounded number in all
+            key = (w.category.__name__, w.filename, w.lineno, str(w.message))
+            if key in self._warned or len(self._warned) > MAX_PYTHON_WARNINGS:
+                continue
+            self._warned.add(key)
+            if len(self._warned) > MAX_PYTHON_WARNINGS:
+                self.log(Status.WARNING, f"more than {MAX_PYTHON_WARNINGS} different Python warnings: "
+                                         "no more are logged for this instance")
+            else:
                 self.log(Status.WARNING, f"{w.category.__name__}: {w.message}")
         return ok, result
 

@@ -233,7 +233,7 @@ class ContactModel:
             s_m, y_mm, yaw_mrad, load_N, opposite_load_N)
         relative_motion = _check_flag("relative_motion", relative_motion)
         opposite_wheel = _check_flag("opposite_wheel", opposite_wheel)
-        self._note_range(s_m)
+        self.note_range(s_m)
         entry = self._rigid_and_laws(s_m, y_mm, yaw_mrad)
         return self._solve_loaded(entry, load_N, relative_motion, opposite_load_N, opposite_wheel)
 
@@ -250,8 +250,8 @@ class ContactModel:
         for k in range(s.size):
             _check_case(s[k], y[k], psi[k], q[k], None)
         if s.size:
-            self._note_range(float(s.min()))
-            self._note_range(float(s.max()))
+            self.note_range(float(s.min()))
+            self.note_range(float(s.max()))
         # the batch holds on to its entries (cached ones taken first): a batch larger than
         # the cache would otherwise evict them before use and solve its cases again
         keys = [(float(s[k]), float(y[k]), float(psi[k])) for k in range(s.size)]
@@ -274,7 +274,7 @@ class ContactModel:
                 progress(1)
         return out
 
-    def _note_range(self, s_m: float) -> None:
+    def note_range(self, s_m: float) -> None:
         """Warn (once per model and kind) where ``s`` is outside the panel's sections."""
         note = getattr(self.panel, "range_note", None)
         found = note(s_m) if note is not None else None

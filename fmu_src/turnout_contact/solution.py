@@ -137,6 +137,22 @@ class Solution:
     def secondary_gap_mm(self) -> float:
         return self.rigid.secondary_gap_mm
 
+    @property
+    def opposite_rolling_radius_mm(self) -> float:
+        """Rolling radius of the opposite wheel at its rigid contact point (nan if none)."""
+        opposite = self.rigid.opposite
+        return min(opposite, key=lambda c: c.gap_mm).rolling_radius_mm if opposite else math.nan
+
+    @property
+    def rolling_radius_difference_mm(self) -> float:
+        """Panel-side wheel's rolling radius at its dominant contact (largest normal force on
+        stock or switch rail) minus the opposite wheel's: what the equivalent conicity is
+        computed from. nan where the panel-side wheel has no contact."""
+        panel = [c for c in self.contacts if c.rail in ("stock", "switch")]
+        if not panel:
+            return math.nan
+        return max(panel, key=lambda c: c.normal_force_N).rolling_radius_mm - self.opposite_rolling_radius_mm
+
     def to_dict(self, patches: bool = False) -> dict:
         return {
             "state": self.state,
