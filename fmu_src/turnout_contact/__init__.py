@@ -12,7 +12,8 @@ from __future__ import annotations
 
 __version__ = "0.1.0"
 
-from .errors import InputError, NoContactError, ProfileFileError, TurnoutContactError
+from .errors import (InputError, NoContactError, ProfileFileError, TableFileError, TableMismatchError,
+                     TurnoutContactError)
 from .foundation import WinklerFoundation
 from .model import ContactModel, Material, solve
 from .solution import ContactResult, RailTotal, Solution
@@ -21,5 +22,6 @@ from .wheelset import PlainRail, Track, Wheelset
 __all__ = [
     "__version__", "ContactModel", "Material", "solve", "Solution", "ContactResult", "RailTotal",
     "WinklerFoundation", "Wheelset", "Track", "PlainRail",
-    "InputError", "NoContactError", "ProfileFileError", "TurnoutContactError",
+    "InputError", "NoContactError", "ProfileFileError", "TableFileError", "TableMismatchError",
+    "TurnoutContactError",
 ]

@@ -218,7 +218,7 @@ def share(load, K, rel_tol, info, a, f, out):
         return NEED, 0.0, 0.0, 0.0, law
     if abs(p_m + p_f - load) > rel_tol * load:
         return FAIL, 0.0, 0.0, 0.0, -1
-    # _shared, per law
+    # shared_contact, per law
     for i in range(info.shape[0]):
         c = (x if info[i, MOVING] != 0.0 else d) - info[i, GAP]
         out[0, i] = c

@@ -37,3 +37,22 @@ class ProfileFileError(TurnoutContactError, ValueError):
 
 class NoContactError(TurnoutContactError, ValueError):
     """No static equilibrium exists for the given wheelset position (e.g. flange climbed past its tip)."""
+
+
+class TableFileError(TurnoutContactError, ValueError):
+    """A contact table file cannot be used: not a table, damaged, or from an older version."""
+
+    def __init__(self, path, reason: str):
+        self.path = str(path)
+        self.reason = reason
+        super().__init__(f"{self.path}: {reason}")
+
+
+class TableMismatchError(TurnoutContactError, ValueError):
+    """A contact table was built for another model; ``differences`` lists each differing option."""
+
+    def __init__(self, differences: list[str], source: str = "the contact table"):
+        self.differences = list(differences)
+        self.source = source
+        super().__init__(f"{source} was built for another model ({'; '.join(self.differences)}); "
+                         "rebuild it with turnout-contact table and these options")

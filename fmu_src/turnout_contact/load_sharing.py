@@ -64,6 +64,19 @@ class ForceLaw:
         """The law of a rigid candidate, for elastic constants E (MPa) and nu."""
         return cls(candidate, E=E, nu=nu)
 
+    def scaled(self, factor: float, candidate) -> "ForceLaw":
+        """This law with its forces multiplied by ``factor`` > 0, for ``candidate`` (its rail,
+        gap and angle; the angle must be this law's): one node's weighted part of a contact
+        table's interpolated rail law. It shares this law's approach grid."""
+        law = ForceLaw.__new__(ForceLaw)
+        law.candidate, law._contact, law._E, law._nu = candidate, None, self._E, self._nu
+        law._cos, law._patches = self._cos, None
+        k23 = factor ** (2.0 / 3.0)
+        law._approach, law._a = self.approach_mm, self._a
+        law._f23 = self._f23 * k23
+        law._f = [v * k23 for v in self._f]
+        return law
+
     def _set_table(self, approach: np.ndarray, f23: np.ndarray) -> None:
         self._approach, self._f23 = approach, f23
         # plain-float copies for the scalar path of the root finder (numpy scalars are slow)
@@ -191,7 +204,7 @@ class LoadShare:
         return float(sum(c.vertical_force_N for c in self.contacts if c.rail == rail))
 
 
-def _shared(law: ForceLaw, closure: float, N: float | None = None) -> SharedContact:
+def shared_contact(law: ForceLaw, closure: float, N: float | None = None) -> SharedContact:
     """The share of ``law`` at vertical closure ``closure``; its normal force ``N`` if known."""
     c = law._cos
     closure = float(closure)
@@ -289,9 +302,9 @@ def share_load(laws: list[ForceLaw], load_N: float, stock_stiffness_N_per_mm: fl
         _, _, w, d = forces(x)
     contacts = []
     for law, g in zip(moving, g_m):
-        contacts.append(_shared(law, x - g))
+        contacts.append(shared_contact(law, x - g))
     for law, g in zip(fixed, g_f):
-        contacts.append(_shared(law, d - g))
+        contacts.append(shared_contact(law, d - g))
     return LoadShare(approach_mm=float(d), stock_deflection_mm=float(w), contacts=tuple(contacts),
                      load_N=float(load_N))
 
@@ -315,7 +328,7 @@ def _compiled_share(laws: list[ForceLaw], load_N: float, K: float | None, rel_to
     closure, normal = out.tolist()
     moving = [i for i, law in enumerate(laws) if law.candidate.rail != "switch"]
     fixed = [i for i, law in enumerate(laws) if law.candidate.rail == "switch"]
-    contacts = tuple(_shared(laws[i], closure[i], normal[i]) for i in moving + fixed)
+    contacts = tuple(shared_contact(laws[i], closure[i], normal[i]) for i in moving + fixed)
     return LoadShare(approach_mm=d, stock_deflection_mm=w, contacts=contacts, load_N=load)
 
 

@@ -214,14 +214,14 @@ class ContactModel:
         K = self.foundation.point_stiffness_N_per_mm if relative_motion else None
         share = share_load(panel_laws, load_N, K)
         q_opp = load_N if opposite_load_N is None else opposite_load_N
-        contacts = _results(share, load_N)
+        contacts = loaded_contacts(share, load_N)
         if opp_laws and opposite_wheel:
             # the opposite wheel does not depend on the relative-motion mode: solve it once
             # per rigid case and load (the last load is kept)
             opp_key = float(q_opp)
             cached = entry.opposite_results
             if cached is None or cached[0] != opp_key:
-                cached = (opp_key, tuple(_results(share_load(opp_laws, q_opp, None), q_opp)))
+                cached = (opp_key, tuple(loaded_contacts(share_load(opp_laws, q_opp, None), q_opp)))
                 entry.opposite_results = cached
             contacts += cached[1]
         state, share_sw = contact_state(share.vertical_on("stock"), share.vertical_on("switch"), load_N,
@@ -240,7 +240,9 @@ class _Entry(tuple):
     opposite_results = None
 
 
-def _results(share: LoadShare, load_N: float) -> list[ContactResult]:
+def loaded_contacts(share: LoadShare, load_N: float) -> list[ContactResult]:
+    """The contacts of a load sharing that a solution reports: those carrying more than
+    ``ACTIVE_FRACTION`` of the load (at zero load, the rigid primary points)."""
     tiny = ACTIVE_FRACTION * load_N
     out = []
     active = [c for c in share.contacts if c.vertical_force_N > tiny]

@@ -1,159 +1,231 @@
-"""Precomputed contact tables: rigid geometry and force laws over an (s, y) grid.
+"""Precomputed contact tables: each node's candidate force laws and patch summaries.
 
-Everything that does not depend on the load is tabulated once: at each grid
-node, each rail's minimum gap and its **aggregated** vertical, normal and
-lateral force laws against the rail's own closure (all its candidate points
-summed: they share that rail's motion, and the sum does not care whether the
-candidate search split two nearby minima or kept them as one), plus the
-position, angle and a reference patch of its lowest-gap point (max pressure and
-area, scaled with the Hertzian exponents ``N^(1/3)`` and ``N^(2/3)``). A step interpolates the node data
-bilinearly and solves only the scalar load sharing, which is what makes the
-FMU's table mode fast.
+Everything that does not depend on the load is tabulated once per node of an
+(s, y) grid (zero yaw): the rigid summary (roll, drop, both rails' gaps) and, for
+each candidate point of the panel side, its position, contact angle and gap, its
+force-approach law (the very table the exact solve interpolates) and its maximum
+pressure and patch area at ``PATCH_APPROACH_MM`` (ANALYN, tabulated once).
 
-Contact positions and angles are interpolated between nodes, so where the
-contact point jumps (tread to flange) the table smooths the jump over one cell;
-forces and the switch share stay close to the exact solve (see the tests).
+A step at (s, y) takes the (up to four) nodes of its cell with their bilinear
+weights. Each node's laws enter one load sharing (``share_load``, the exact
+solve's) with their forces scaled by the node's weight and their gaps moved with
+the interpolated gap of their rail: the rails' force laws are interpolated, not
+the results, so the load is always carried in full. Each node's contacts are then
+evaluated at that common solution as the exact solve does (``loaded_contacts``)
+and the outputs blended with the weights: a rail's forces, maximum pressure and
+area, and its dominant contact's position, rolling radius and angle (the
+contact with the largest normal force at each node; blended over the nodes where
+the rail touches). The step returns a :class:`~turnout_contact.solution.Solution`
+with one contact per rail; at a node it is that node's exact solution, with all
+its contacts.
+
+Accuracy (tested in tests/test_table.py):
+
+* at the nodes, the share, forces, approach, deflection, roll and every contact's
+  position and angle equal the exact solve's (same laws, same root find: to
+  rounding); maximum pressure and area are interpolated in the approach from their
+  tabulated values (log-log, 25 points from 1e-4 to 2 mm), within about 3 % of
+  the exact solve's. ANALYN's pressure jumps by up to 40 % at the approach where
+  a region changes from its Hertz ellipse to strips; within one approach step of
+  such a jump the table smooths it.
+* between nodes (cells of 0.05 m x 0.1 mm), the switch share is within 0.01 and
+  the forces within 1 % of the load over the paper's grid. Where the dominant
+  contact jumps (tread to flange), its position, rolling radius and angle are
+  blended across one cell, and so are pressure and area.
+
+A lazily filled table (:meth:`ContactTable.lazy`, the FMU's default) computes a
+node on first use and keeps at most ``node_cache_size`` of them (least recently
+used first out), so a long run stays within a fixed memory. A table knows the
+model it was built for (:func:`~turnout_contact.model_identity.model_identity`);
+:meth:`ContactTable.check_model` refuses another, and :meth:`ContactTable.load`
+calls it.
 """
 from __future__ import annotations
 
 import bisect
+import heapq
 import json
 import math
+from collections import OrderedDict
 from dataclasses import dataclass
 from pathlib import Path
-from types import SimpleNamespace
 
 import numpy as np
 
-from .errors import InputError, NoContactError, ProfileFileError
-from .load_sharing import ForceLaw, share_load
-from .solution import contact_state
+from .errors import InputError, NoContactError, TableFileError, TableMismatchError
+from .geometry import RigidContact
+from .load_sharing import ForceLaw, LoadShare, share_load, shared_contact
+from .model import MAX_LOAD_N, loaded_contacts
+from .model_identity import identity_differences, model_identity
+from .solution import ContactResult, Solution, contact_state
+from .validation import check_real
 
-TABLE_FORMAT = "turnout-contact-table/3"
+TABLE_FORMAT = "turnout-contact-table/4"
 RAILS = ("stock", "switch")
-#: closures (mm, from the rail's own minimum gap) at which the aggregated laws are kept
-CLOSURE_MM = np.concatenate(([0.0], np.geomspace(1e-5, 3.0, 140)))
-#: point quantities kept per slot: y_rail, z_rail, y_wheel, rolling radius, contact angle
-POINT_FIELDS = ("y_rail_mm", "z_rail_mm", "y_wheel_mm", "rolling_radius_mm", "contact_angle_rad")
-_ANGLE = POINT_FIELDS.index("contact_angle_rad")
-#: reference normal force of the stored patch (N)
-_N_REF = 4.0e4
+#: nodes a table keeps ready (a lazy table: computed; a loaded one: decoded), least
+#: recently used first out: about 10 kB each, so a few tens of MB at most
+NODE_CACHE_SIZE = 2048
+#: normal approaches (mm) from which each candidate's max pressure and area are tabulated
+#: (ANALYN costs about 1 ms each without numba); below the first the patch is a Hertz
+#: ellipse, whose pressure and area the table scales as ``delta^1/2`` and ``delta``
+PATCH_APPROACH_MM = np.geomspace(1e-4, 2.0, 13)
+_LOG_PATCH_APPROACH = np.log(PATCH_APPROACH_MM).tolist()
+#: a tabulation step is halved (in log approach) while the log-log interpolation at its
+#: middle is further than this from ANALYN's max pressure or area (log): ANALYN's pressure has
+#: kinks and jumps (where a region changes from its Hertz ellipse to strips), which are so located
+PATCH_TOLERANCE = 0.02
+#: ... down to this width in log approach (a jump is smoothed over 1 % of the approach) ...
+PATCH_MIN_STEP = 0.01
+#: ... and at most this many points per candidate
+PATCH_MAX_POINTS = 56
+#: per-candidate values kept (rail as 0 stock / 1 switch)
+CANDIDATE_FIELDS = ("rail", "gap_mm", "contact_angle_rad", "y_rail_mm", "z_rail_mm", "y_wheel_mm",
+                    "rolling_radius_mm", "x_offset_mm")
+#: per-node rigid values kept
+NODE_FIELDS = ("roll_rad", "drop_mm", "g_stock_mm", "g_switch_mm")
+#: dominant-contact values blended between nodes
+_POINT_FIELDS = ("y_rail_mm", "z_rail_mm", "y_wheel_mm", "rolling_radius_mm", "contact_angle_rad",
+                 "penetration_mm", "x_offset_mm")
 
 
 @dataclass(frozen=True)
-class TableSolution:
-    """What a table step gives (the FMU's outputs); units mm, N, MPa, rad."""
+class TableCandidate:
+    """A candidate point as a table keeps it (what the load sharing and the results read)."""
 
-    state: str
-    switch_share: float
-    roll_rad: float
-    approach_mm: float
-    stock_deflection_mm: float
-    vertical_N: dict
-    normal_N: dict
-    lateral_N: dict
-    point: dict            # rail -> {field: value} of its dominant point (None without contact)
-    max_pressure_MPa: dict
-    area_mm2: dict
+    rail: str
+    gap_mm: float
+    contact_angle_rad: float
+    y_rail_mm: float
+    z_rail_mm: float
+    y_wheel_mm: float
+    rolling_radius_mm: float
+    x_offset_mm: float = 0.0
+
+
+class TabulatedLaw(ForceLaw):
+    """A candidate's force law and patch summary from table data (no ANALYN model behind it)."""
+
+    __slots__ = ("log_patch",)
+
+    def __init__(self, candidate, approach_mm, force23, log_patch):
+        super().__init__(candidate, approach_mm=approach_mm, force23=force23)
+        # (log approach, log max pressure, log area) lists, increasing approach
+        self.log_patch = log_patch
+
+    def patch_summary(self, delta_n: float) -> tuple[float, float]:
+        """``(max_pressure_MPa, area_mm2)`` interpolated log-log in the approach; below the
+        first tabulated approach scaled as ``delta^1/2`` and ``delta``, above the last the
+        last segment extended."""
+        xs, lp, la = self.log_patch
+        x = math.log(delta_n)
+        if x <= xs[0]:
+            dx = x - xs[0]
+            return math.exp(lp[0] + 0.5 * dx), math.exp(la[0] + dx)
+        k = min(bisect.bisect_right(xs, x), len(xs) - 1)
+        f = (x - xs[k - 1]) / (xs[k] - xs[k - 1])
+        return (math.exp(lp[k - 1] + f * (lp[k] - lp[k - 1])), math.exp(la[k - 1] + f * (la[k] - la[k - 1])))
+
+    def patch(self, delta_n: float):
+        """A table keeps no patches (None); the exact solve draws them."""
+        return None
+
+
+class _Shifted:
+    """A candidate as one node's weighted share of an interpolated rail law sees it."""
+
+    __slots__ = ("rail", "gap_mm", "contact_angle_rad")
+
+    def __init__(self, cand, gap_mm: float):
+        self.rail, self.gap_mm, self.contact_angle_rad = cand.rail, gap_mm, cand.contact_angle_rad
+
+
+@dataclass(frozen=True)
+class _Node:
+    ok: bool
+    laws: tuple = ()
+    values: tuple = (0.0, 0.0, math.inf, math.inf)   # NODE_FIELDS
+    rail_gap: dict | None = None                       # rail -> smallest candidate gap
 
 
 class ContactTable:
-    """Tabulated geometry and force laws of one ContactModel over an (s, y) grid."""
+    """Tabulated candidate laws of one ContactModel over an (s, y) grid (zero yaw)."""
 
-    def __init__(self, s_grid, y_grid, data: dict | None, meta: dict, model=None):
+    def __init__(self, s_grid, y_grid, arrays: dict | None, meta: dict, model=None,
+                 node_cache_size: int = NODE_CACHE_SIZE, path=None):
         self.s_grid = np.asarray(s_grid, dtype=float)
         self.y_grid = np.asarray(y_grid, dtype=float)
         # plain-float copies for the per-step cell search (numpy calls cost more than the search)
         self._s_list, self._y_list = self.s_grid.tolist(), self.y_grid.tolist()
         self.meta = meta
-        self.absent_gap_mm = float(meta.get("absent_gap_mm", 6.0))
-        # a lazy table (data None) keeps its model and builds nodes on first use
-        self._model = model
-        self._nodes: dict = {}
-        self._slices = _layout(_allocate_like(meta, 1, 1))
-        self.data = data
-        self._packed = None if data is None else _pack(data, self._slices)
-
-    # Everything a lookup interpolates, packed into one vector per node so that a
-    # step blends the four corner nodes in a single vector operation.
-    _PACKED = ("gap", "v23", "n23", "lat", "point", "p_ref", "a_ref", "roll")
+        self.built_for = meta["built_for"]
+        self.path = path
+        self.arrays = arrays                 # a dense table's node arrays (see _Accumulator)
+        self._model = model                  # a lazy table builds its nodes with it
+        self.node_cache_size = int(check_real("node_cache_size", node_cache_size, lo=4))
+        self._nodes: OrderedDict = OrderedDict()
+        self._computed = 0
+        self._law_approach = None if arrays is None else np.asarray(arrays["law_approach"], dtype=float)
 
     @property
     def is_lazy(self) -> bool:
-        return self._packed is None
+        return self.arrays is None
 
     @property
     def nodes_built(self) -> int:
-        return self.s_grid.size * self.y_grid.size if not self.is_lazy else len(self._nodes)
+        """Nodes tabulated: all of a dense table; those computed so far by a lazy one."""
+        return self.s_grid.size * self.y_grid.size if not self.is_lazy else self._computed
 
-    def _node(self, i: int, j: int):
-        """(ok, packed vector) of node (i, j), built now for a lazy table."""
-        if not self.is_lazy:
-            return bool(self.data["ok"][i, j]), self._packed[i, j]
-        hit = self._nodes.get((i, j))
-        if hit is None:
-            try:
-                rc = self._model.geometry.solve(self.s_grid[i], self.y_grid[j], 0.0)
-            except (NoContactError, InputError):
-                rc = None
-            one = _allocate_like(self.meta, 1, 1)
-            _fill_node(self._model, rc, 0, 0, one)
-            hit = (bool(one["ok"][0, 0]), _pack(one, self._slices)[0, 0])
-            self._nodes[(i, j)] = hit
-        return hit
+    @property
+    def nodes_kept(self) -> int:
+        """Nodes held ready in memory (at most ``node_cache_size``)."""
+        return len(self._nodes)
 
-    def _blend(self, i, j, w) -> dict:
-        corners = [self._node(a, b) for a in (i, i + 1) for b in (j, j + 1)]
-        weights = (w[0, 0], w[0, 1], w[1, 0], w[1, 1])
-        if not all(ok for (ok, _), wk in zip(corners, weights) if wk > 0):
-            return None
-        v = sum(wk * vec for (_, vec), wk in zip(corners, weights))
-        return {name: v[sl].reshape(shape) for name, (sl, shape) in self._slices.items()}
+    @property
+    def nodes_without_equilibrium(self) -> int:
+        return int((~np.asarray(self.arrays["ok"])).sum()) if not self.is_lazy else 0
 
-    def completed(self) -> "ContactTable":
-        """A dense copy of a lazy table, every node built (for saving)."""
-        if not self.is_lazy:
-            return self
-        ns, ny = self.s_grid.size, self.y_grid.size
-        data = _allocate_like(self.meta, ns, ny)
-        for i in range(ns):
-            for j in range(ny):
-                ok, vec = self._node(i, j)
-                data["ok"][i, j] = ok
-                for name, (sl, shape) in self._slices.items():
-                    data[name][i, j] = vec[sl].reshape(shape)
-        return ContactTable(self.s_grid, self.y_grid, data, self.meta)
+    # ------------------------------------------------------------- model
+    def check_model(self, model) -> None:
+        """Raise :class:`TableMismatchError` unless ``model`` is the one this table was built
+        for (every option that changes the rigid geometry or the force laws); its message
+        names each differing option with both values."""
+        diffs = identity_differences(self.built_for, model_identity(model))
+        if diffs:
+            raise TableMismatchError(diffs, source=f"contact table {self.path}" if self.path else "the contact table")
 
     # ------------------------------------------------------------- build
     @classmethod
     def build(cls, model, s_grid, y_grid, progress=None) -> "ContactTable":
         """Tabulate ``model`` over the grid (m, mm). Nodes without equilibrium are flagged."""
-        s_grid = np.unique(np.asarray(s_grid, dtype=float))
-        y_grid = np.unique(np.asarray(y_grid, dtype=float))
-        if s_grid.size < 2 or y_grid.size < 2:
-            raise InputError("grid", f"{s_grid.size} x {y_grid.size}", "a table needs at least 2 values of s and of y")
-        data, meta = _allocate(model, s_grid.size, y_grid.size)
+        s_grid, y_grid = _grids(s_grid, y_grid)
+        acc = _Accumulator()
         S, Y = np.meshgrid(s_grid, y_grid, indexing="ij")
-        for flat, rc in enumerate(_rigid_all(model, S.ravel(), Y.ravel())):
-            i, j = divmod(flat, y_grid.size)
-            _fill_node(model, rc, i, j, data)
+        for rc in _rigid_all(model, S.ravel(), Y.ravel()):
+            acc.add(_node_of(model, rc))
             if progress is not None:
                 progress(1)
-        return cls(s_grid, y_grid, data, meta)
+        return cls(s_grid, y_grid, acc.arrays(s_grid.size, y_grid.size), _meta(model))
 
     @classmethod
-    def lazy(cls, model, s_grid, y_grid) -> "ContactTable":
+    def lazy(cls, model, s_grid, y_grid, node_cache_size: int = NODE_CACHE_SIZE) -> "ContactTable":
         """A table over the grid whose nodes are computed on first use (no start-up cost).
 
         A run along the panel visits few cells, so only their corners are ever
-        built; each costs one exact rigid solve and its force laws.
+        built; each costs one exact rigid solve, its force laws and patch summaries.
+        At most ``node_cache_size`` nodes are kept (a node left is recomputed if needed again).
         """
-        s_grid = np.unique(np.asarray(s_grid, dtype=float))
-        y_grid = np.unique(np.asarray(y_grid, dtype=float))
-        if s_grid.size < 2 or y_grid.size < 2:
-            raise InputError("grid", f"{s_grid.size} x {y_grid.size}", "a table needs at least 2 values of s and of y")
-        _, meta = _allocate(model, 1, 1)
-        return cls(s_grid, y_grid, None, meta, model=model)
+        s_grid, y_grid = _grids(s_grid, y_grid)
+        return cls(s_grid, y_grid, None, _meta(model), model=model, node_cache_size=node_cache_size)
+
+    def completed(self) -> "ContactTable":
+        """A dense copy of a lazy table, every node built (for saving)."""
+        if not self.is_lazy:
+            return self
+        acc = _Accumulator()
+        for i in range(self.s_grid.size):
+            for j in range(self.y_grid.size):
+                acc.add(self._node(i, j))
+        return ContactTable(self.s_grid, self.y_grid, acc.arrays(self.s_grid.size, self.y_grid.size), self.meta)
 
     # -------------------------------------------------------------- file
     def save(self, path) -> Path:
@@ -162,168 +234,306 @@ class ContactTable:
         A lazy table is completed first."""
         dense = self.completed()
         path = Path(path)
-        np.savez_compressed(path, s_grid=self.s_grid, y_grid=self.y_grid, closure=CLOSURE_MM,
-                            meta=np.array(json.dumps(self.meta)), **dense.data)
+        np.savez_compressed(path, s_grid=self.s_grid, y_grid=self.y_grid, patch_approach=PATCH_APPROACH_MM,
+                            meta=np.array(json.dumps(self.meta)), **dense.arrays)
         return path if path.suffix == ".npz" else path.with_name(path.name + ".npz")
 
     @classmethod
-    def load(cls, path) -> "ContactTable":
+    def load(cls, path, *, model, node_cache_size: int = NODE_CACHE_SIZE) -> "ContactTable":
+        """Read a table file and check it against ``model`` (:meth:`check_model`): a table is
+        only ever used with the model it was built for.
+
+        Raises :class:`TableFileError` for a file that is not a table of this version and
+        :class:`TableMismatchError` for a table of another model."""
         path = Path(path)
         try:
             with np.load(path, allow_pickle=False) as f:
+                if "meta" not in f.files:
+                    raise TableFileError(path, "not a contact table (no table metadata); "
+                                               "build one with turnout-contact table")
                 meta = json.loads(str(f["meta"]))
-                if meta.get("format") != TABLE_FORMAT:
-                    raise ProfileFileError(path, f"not a {TABLE_FORMAT} table (format {meta.get('format')!r}); rebuild it")
-                if not np.allclose(f["closure"], CLOSURE_MM):
-                    raise ProfileFileError(path, "table written with another closure grid; rebuild it")
-                data = {k: f[k] for k in f.files if k not in ("s_grid", "y_grid", "closure", "meta")}
-                return cls(f["s_grid"], f["y_grid"], data, meta)
-        except ProfileFileError:
+                fmt = meta.get("format")
+                if fmt != TABLE_FORMAT:
+                    raise TableFileError(path, f"a contact table of format {fmt!r}, not {TABLE_FORMAT!r}: it was "
+                                               "written by an older version and does not record the model it was "
+                                               "built for; rebuild it with turnout-contact table")
+                if not np.allclose(f["patch_approach"], PATCH_APPROACH_MM):
+                    raise TableFileError(path, "table written with another approach grid; "
+                                               "rebuild it with turnout-contact table")
+                arrays = {k: f[k] for k in _Accumulator.KEYS}
+                table = cls(f["s_grid"], f["y_grid"], arrays, meta, node_cache_size=node_cache_size, path=path)
+        except TableFileError:
             raise
-        except (OSError, ValueError, KeyError) as exc:
-            raise ProfileFileError(path, f"cannot read contact table: {exc}") from None
+        except (OSError, ValueError, KeyError, EOFError) as exc:
+            raise TableFileError(path, f"cannot read the contact table: {exc}") from None
+        table.check_model(model)
+        return table
 
     # ------------------------------------------------------------ lookup
     def covers(self, s_m: float, y_mm: float) -> bool:
         return bool(self.s_grid[0] <= s_m <= self.s_grid[-1] and self.y_grid[0] <= y_mm <= self.y_grid[-1])
 
     def solve(self, s_m: float, y_mm: float, load_N: float,
-              stock_stiffness_N_per_mm: float | None) -> TableSolution:
-        """Interpolate the node data at (s, y) and solve the load sharing (mm, N)."""
+              stock_stiffness_N_per_mm: float | None) -> Solution:
+        """The contact solution at (s, y) for a load (mm, N) at zero yaw: the stock rail's
+        point stiffness with relative motion considered, ``None`` when it is ignored.
+
+        Returns a :class:`Solution` (``rigid`` holds the rigid summary only, no candidates;
+        contacts carry no patch)."""
+        load_N = check_real("load_N", load_N, lo=0.0, hi=MAX_LOAD_N)
         if not self.covers(s_m, y_mm):
             raise InputError("(s_m, y_mm)", (s_m, y_mm), "outside the contact table",
                              f"s in [{self.s_grid[0]:g}, {self.s_grid[-1]:g}] m, "
                              f"y in [{self.y_grid[0]:g}, {self.y_grid[-1]:g}] mm")
         i, fs = _cell(self._s_list, s_m)
         j, fy = _cell(self._y_list, y_mm)
-        w = np.array([[(1 - fs) * (1 - fy), (1 - fs) * fy], [fs * (1 - fy), fs * fy]])
-        b = self._blend(i, j, w)
-        if b is None:
+        corners = []
+        for a, wa in ((i, 1.0 - fs), (i + 1, fs)):
+            for b, wb in ((j, 1.0 - fy), (j + 1, fy)):
+                if wa * wb > 0.0:
+                    corners.append((wa * wb, self._node(a, b)))
+        if not all(node.ok for _, node in corners):
             raise NoContactError(f"no static equilibrium near s = {s_m:g} m, y = {y_mm:g} mm (table node flagged)")
-        gap = b["gap"]
-        gap = gap - gap.min()  # the primary gap is zero; interpolation may leave it slightly off
-        v23, n23, lat = b["v23"], b["n23"], b["lat"]
-        # each rail as one vertical law against its own closure (angle 0: it is vertical already)
-        laws = [_law(rail, gap[r], v23[r]) for r, rail in enumerate(RAILS) if gap[r] < self.absent_gap_mm - 1e-9]
-        share = share_load(laws, load_N, stock_stiffness_N_per_mm)
-        vert = {rail: 0.0 for rail in RAILS}
-        normal, lateral = dict(vert), dict(vert)
-        point, p_ref, a_ref = b["point"], b["p_ref"], b["a_ref"]
-        pts, pmax, area = {}, {}, {}
-        closure = {c.rail: c.closure_v_mm for c in share.contacts}
-        for r, rail in enumerate(RAILS):
-            c = closure.get(rail, -1.0)
-            if c > 0.0:
-                # the aggregated law is vertical already: its force is the rail's vertical force
-                vert[rail] = share.vertical_on(rail)
-                normal[rail] = _at(c, n23[r]) ** 1.5
-                lateral[rail] = _at(c, lat[r])
-            if normal[rail] > 0.0:
-                pts[rail] = dict(zip(POINT_FIELDS, (float(v) for v in point[r])))
-                ratio = normal[rail] / _N_REF
-                pmax[rail] = float(p_ref[r]) * ratio ** (1.0 / 3.0)
-                area[rail] = float(a_ref[r]) * ratio ** (2.0 / 3.0)
-            else:
-                pts[rail], pmax[rail], area[rail] = None, 0.0, 0.0
-        state, share_sw = contact_state(vert["stock"], vert["switch"], load_N, gap[0] <= gap[1])
-        return TableSolution(state=state, switch_share=float(share_sw),
-                             roll_rad=float(b["roll"][()]), approach_mm=share.approach_mm,
-                             stock_deflection_mm=share.stock_deflection_mm, vertical_N=vert,
-                             normal_N=normal, lateral_N=lateral, point=pts, max_pressure_MPa=pmax,
-                             area_mm2=area)
+        if len(corners) == 1:
+            return self._at_node(corners[0][1], s_m, y_mm, load_N, stock_stiffness_N_per_mm)
+        return self._between(corners, s_m, y_mm, load_N, stock_stiffness_N_per_mm)
+
+    def _at_node(self, node: _Node, s_m, y_mm, load_N, K) -> Solution:
+        """A node's own laws: the exact solve's load sharing and contacts."""
+        share = share_load(list(node.laws), load_N, K)
+        contacts = loaded_contacts(share, load_N)
+        roll, drop, g_st, g_sw = node.values
+        state, sw = contact_state(share.vertical_on("stock"), share.vertical_on("switch"), load_N, g_st <= g_sw)
+        return _solution(s_m, y_mm, load_N, K, state, sw, share, tuple(contacts), node.values)
+
+    def _between(self, corners, s_m, y_mm, load_N, K) -> Solution:
+        """Interpolated laws, one load sharing; each node's contacts at it, blended."""
+        total = sum(w for w, _ in corners)
+        rail_gap = {}
+        for rail in RAILS:
+            present = [(w, node.rail_gap[rail]) for w, node in corners if rail in node.rail_gap]
+            if present:
+                rail_gap[rail] = sum(w * g for w, g in present) / sum(w for w, _ in present)
+        g0 = min(rail_gap.values(), default=0.0)   # the primary point's gap is zero
+        laws, owner = [], {}
+        # heaviest node first: among the laws at the primary gap the load sharing scales its
+        # first bracket on the first one, which must not be a nearly weightless one
+        order = sorted(range(len(corners)), key=lambda k: -corners[k][0])
+        for k in order:
+            w, node = corners[k]
+            for law in node.laws:
+                cand = law.candidate
+                shift = rail_gap[cand.rail] - g0 - node.rail_gap[cand.rail]
+                scaled = law.scaled(w, _Shifted(cand, cand.gap_mm + shift))
+                laws.append(scaled)
+                owner[id(scaled)] = (k, law)
+        share = share_load(laws, load_N, K)
+        # each node's own contacts at the common closures (their unscaled laws)
+        per_node = [[] for _ in corners]
+        for sc in share.contacts:
+            if sc.closure_v_mm > 0.0 or load_N == 0.0:  # (only those are reported under load)
+                k, law = owner[id(sc.law)]
+                per_node[k].append(shared_contact(law, sc.closure_v_mm))
+        results = [loaded_contacts(LoadShare(share.approach_mm, share.stock_deflection_mm, tuple(cs), load_N), load_N)
+                   for cs in per_node]
+        contacts = tuple(c for rail in RAILS if (c := _blend_rail(rail, corners, results)) is not None)
+        values = _blend_values(corners, total)
+        v = {rail: sum(c.vertical_force_N for c in contacts if c.rail == rail) for rail in RAILS}
+        state, sw = contact_state(v["stock"], v["switch"], load_N, values[2] <= values[3])
+        return _solution(s_m, y_mm, load_N, K, state, sw, share, contacts, values)
+
+    def _node(self, i: int, j: int) -> _Node:
+        """Node (i, j): from the cache, else decoded (dense table) or computed (lazy table)."""
+        key = (i, j)
+        node = self._nodes.get(key)
+        if node is not None:
+            self._nodes.move_to_end(key)
+            return node
+        if self.is_lazy:
+            try:
+                rc = self._model.geometry.solve(self.s_grid[i], self.y_grid[j], 0.0)
+            except (NoContactError, InputError):
+                rc = None
+            node = _node_of(self._model, rc)
+            self._computed += 1
+        else:
+            node = _decode(self.arrays, i * self.y_grid.size + j, self._law_approach)
+        self._nodes[key] = node
+        if len(self._nodes) > self.node_cache_size:
+            self._nodes.popitem(last=False)
+        return node
 
 
 # ------------------------------------------------------------------ helpers
-def _allocate(model, ns: int, ny: int):
-    """Empty node arrays for an ns x ny table, and its metadata."""
-    # a rail without candidates sits just beyond the candidate search's reach,
-    # so that interpolating toward it fades the rail out instead of jumping
-    meta = {"format": TABLE_FORMAT, "model": model.describe(),
-            "absent_gap_mm": float(model.geometry.settings.max_gap_mm) + 1.0}
-    return _allocate_like(meta, ns, ny), meta
+def _grids(s_grid, y_grid):
+    s_grid = np.unique(np.asarray(s_grid, dtype=float))
+    y_grid = np.unique(np.asarray(y_grid, dtype=float))
+    if s_grid.size < 2 or y_grid.size < 2:
+        raise InputError("grid", f"{s_grid.size} x {y_grid.size}", "a table needs at least 2 values of s and of y")
+    return s_grid, y_grid
 
 
-def _allocate_like(meta: dict, ns: int, ny: int) -> dict:
-    nc = CLOSURE_MM.size
-    absent = meta["absent_gap_mm"]
-    shape = (ns, ny, len(RAILS))
-    data = dict(gap=np.full(shape, absent), point=np.zeros(shape + (len(POINT_FIELDS),)),
-                p_ref=np.zeros(shape), a_ref=np.zeros(shape), roll=np.zeros((ns, ny)),
-                ok=np.ones((ns, ny), dtype=bool),
-                **{k: np.zeros(shape + (nc,), dtype=np.float32) for k in ("v23", "n23", "lat")})
-    return data
+def _meta(model) -> dict:
+    return {"format": TABLE_FORMAT, "model": model.describe(), "built_for": model_identity(model)}
 
 
-def _layout(data: dict) -> dict:
-    """name -> (slice in the packed node vector, per-node shape)."""
-    out, start = {}, 0
-    for name in ContactTable._PACKED:
-        a = np.asarray(data[name])
-        per = int(np.prod(a.shape[2:], dtype=int))
-        out[name] = (slice(start, start + per), a.shape[2:])
-        start += per
-    return out
-
-
-def _pack(data: dict, slices: dict) -> np.ndarray:
-    """The (ns, ny, F) array of packed node vectors."""
-    ns, ny = np.asarray(data["roll"]).shape[:2]
-    return np.ascontiguousarray(np.concatenate(
-        [np.asarray(data[name], dtype=float).reshape(ns, ny, -1) for name in slices], axis=2))
-
-
-def _fill_node(model, rc, i: int, j: int, data: dict) -> None:
-    """Node (i, j) from its rigid contact ``rc`` (None: no equilibrium there)."""
+def _node_of(model, rc: RigidContact | None) -> _Node:
+    """A node from its rigid contact (None: no equilibrium there): every panel-side
+    candidate's law (built now) and its patch summaries at PATCH_APPROACH_MM."""
     if rc is None:
-        data["ok"][i, j] = False
-        return
-    data["roll"][i, j] = rc.roll_rad
-    _, node_laws, _ = model._rigid_and_laws(rc.s_m, rc.y_mm, 0.0, rigid=rc)
-    nc = CLOSURE_MM.size
-    for r, rail in enumerate(RAILS):
-        mine = [lw for lw in node_laws if lw.candidate.rail == rail]
-        if not mine:
+        return _Node(ok=False)
+    E, nu = model.material.E_MPa, model.material.nu
+    laws = []
+    for c in rc.candidates:
+        lw = ForceLaw.of(c, E, nu)   # as the exact solve builds it
+        cand = TableCandidate(**{f: getattr(c, f) for f in CANDIDATE_FIELDS})
+        laws.append(TabulatedLaw(cand, lw.approach_mm, lw.force23, _patch_table(lw)))
+    return _with_rail_gaps(laws, (rc.roll_rad, rc.drop_mm, rc.g_stock_mm, rc.g_switch_mm))
+
+
+def _patch_table(lw: ForceLaw):
+    """``(log approach, log max pressure, log area)`` of a candidate: PATCH_APPROACH_MM and
+    their middles, the steps whose middle is off the interpolation by more than
+    PATCH_TOLERANCE halved again, worst first, up to PATCH_MAX_POINTS points."""
+    def at(x):
+        p, a = lw.patch_summary(math.exp(x))
+        return math.log(max(p, 1e-300)), math.log(max(a, 1e-300))
+
+    pts = {x: at(x) for x in _LOG_PATCH_APPROACH}
+    heap = []
+
+    def split(a, b):  # evaluate the middle of [a, b]; queue the step by its interpolation error
+        m = 0.5 * (a + b)
+        vm = pts[m] = at(m)
+        err = max(abs(vm[q] - 0.5 * (pts[a][q] + pts[b][q])) for q in (0, 1))
+        if err > PATCH_TOLERANCE and b - a > 2 * PATCH_MIN_STEP:
+            heapq.heappush(heap, (-err, a, m, b))
+
+    for a, b in zip(_LOG_PATCH_APPROACH[:-1], _LOG_PATCH_APPROACH[1:]):
+        split(a, b)
+    # the worst step first: the point budget goes where the interpolation is worst
+    while heap and len(pts) + 2 <= PATCH_MAX_POINTS:
+        _, a, m, b = heapq.heappop(heap)
+        split(a, m)
+        split(m, b)
+    xs = sorted(pts)
+    return (xs, [pts[x][0] for x in xs], [pts[x][1] for x in xs])
+
+
+def _with_rail_gaps(laws, values) -> _Node:
+    rail_gap = {}
+    for lw in laws:
+        r, g = lw.candidate.rail, lw.candidate.gap_mm
+        rail_gap[r] = min(g, rail_gap.get(r, math.inf))
+    return _Node(ok=True, laws=tuple(laws), values=tuple(float(v) for v in values), rail_gap=rail_gap)
+
+
+class _Accumulator:
+    """A dense table's node arrays, filled node by node (row-major over s, then y):
+    each node's candidates are rows ``node_start[n]:node_start[n + 1]`` of the candidate arrays."""
+
+    KEYS = ("ok", "node_values", "node_start", "cand_values", "cand_force23", "cand_patch", "law_approach")
+
+    def __init__(self):
+        self.ok, self.node_values, self.start = [], [], [0]
+        self.cand_values, self.cand_f23, self.cand_patch = [], [], []
+        self.law_approach = None
+
+    def add(self, node: _Node) -> None:
+        self.ok.append(node.ok)
+        self.node_values.append(node.values)
+        for lw in node.laws:
+            c = lw.candidate
+            self.cand_values.append([RAILS.index(c.rail)] + [getattr(c, f) for f in CANDIDATE_FIELDS[1:]])
+            if self.law_approach is None:
+                self.law_approach = np.asarray(lw.approach_mm, dtype=float)
+            elif not np.array_equal(lw.approach_mm, self.law_approach):
+                raise ValueError("candidate force laws tabulated on different approach grids")
+            self.cand_f23.append(np.asarray(lw.force23, dtype=float))
+            patch = np.full((3, PATCH_MAX_POINTS), np.nan)
+            patch[:, :len(lw.log_patch[0])] = lw.log_patch
+            self.cand_patch.append(patch)
+        self.start.append(len(self.cand_values))
+
+    def arrays(self, ns: int, ny: int) -> dict:
+        la = self.law_approach if self.law_approach is not None else np.zeros(0)
+        nf = len(CANDIDATE_FIELDS)
+        return dict(ok=np.array(self.ok, dtype=bool).reshape(ns, ny),
+                    node_values=np.array(self.node_values, dtype=float).reshape(ns, ny, len(NODE_FIELDS)),
+                    node_start=np.array(self.start, dtype=np.int64),
+                    cand_values=np.array(self.cand_values, dtype=float).reshape(-1, nf),
+                    cand_force23=np.array(self.cand_f23, dtype=float).reshape(-1, la.size),
+                    cand_patch=np.array(self.cand_patch, dtype=float).reshape(-1, 3, PATCH_MAX_POINTS),
+                    law_approach=la)
+
+
+def _decode(arrays: dict, n: int, law_approach: np.ndarray) -> _Node:
+    """Node number n (row-major) of a dense table's arrays."""
+    ns, ny = arrays["ok"].shape
+    if not arrays["ok"][n // ny, n % ny]:
+        return _Node(ok=False)
+    lo, hi = int(arrays["node_start"][n]), int(arrays["node_start"][n + 1])
+    laws = []
+    for row in range(lo, hi):
+        v = arrays["cand_values"][row].tolist()
+        cand = TableCandidate(RAILS[int(v[0])], *v[1:])
+        p = arrays["cand_patch"][row]
+        p = p[:, ~np.isnan(p[0])]
+        laws.append(TabulatedLaw(cand, law_approach, arrays["cand_force23"][row], tuple(p.tolist())))
+    return _with_rail_gaps(laws, arrays["node_values"][n // ny, n % ny].tolist())
+
+
+def _blend_rail(rail: str, corners, results) -> ContactResult | None:
+    """One contact for ``rail`` from each node's contacts: forces, max pressure and area
+    blended with the node weights (a node without contact there adds 0); the dominant
+    contact's position blended over the nodes where the rail touches."""
+    sums = dict(normal=0.0, vertical=0.0, lateral=0.0, p=0.0, area=0.0)
+    point = dict.fromkeys(_POINT_FIELDS, 0.0)
+    w_touch = 0.0
+    for (w, _), res in zip(corners, results):
+        cs = [c for c in res if c.rail == rail]
+        if not cs:
             continue
-        g_rail = min(lw.candidate.gap_mm for lw in mine)
-        data["gap"][i, j, r] = g_rail
-        v, n, lat = np.zeros(nc), np.zeros(nc), np.zeros(nc)
-        for lw in mine:
-            pv = lw.vertical_force(CLOSURE_MM - (lw.candidate.gap_mm - g_rail))
-            nn = pv / lw.cos_gamma
-            v += pv
-            n += nn
-            lat += nn * math.sin(lw.candidate.contact_angle_rad)
-        data["v23"][i, j, r] = v ** (2.0 / 3.0)
-        data["n23"][i, j, r] = n ** (2.0 / 3.0)
-        data["lat"][i, j, r] = lat
-        dom = min(mine, key=lambda lw: lw.candidate.gap_mm)
-        data["point"][i, j, r] = [getattr(dom.candidate, f) for f in POINT_FIELDS]
-        data["p_ref"][i, j, r], data["a_ref"][i, j, r] = _reference_patch(dom)
+        dom = max(cs, key=lambda c: c.normal_force_N)
+        w_touch += w
+        for f in _POINT_FIELDS:
+            point[f] += w * getattr(dom, f)
+        sums["normal"] += w * sum(c.normal_force_N for c in cs)
+        sums["vertical"] += w * sum(c.vertical_force_N for c in cs)
+        sums["lateral"] += w * sum(c.lateral_force_N for c in cs)
+        sums["p"] += w * max(c.max_pressure_MPa for c in cs)
+        sums["area"] += w * sum(c.area_mm2 for c in cs)
+    if w_touch == 0.0:
+        return None
+    pt = {f: v / w_touch for f, v in point.items()}
+    return ContactResult(rail=rail, y_rail_mm=pt["y_rail_mm"], z_rail_mm=pt["z_rail_mm"],
+                         y_wheel_mm=pt["y_wheel_mm"], rolling_radius_mm=pt["rolling_radius_mm"],
+                         contact_angle_rad=pt["contact_angle_rad"], normal_force_N=sums["normal"],
+                         vertical_force_N=sums["vertical"], lateral_force_N=sums["lateral"],
+                         penetration_mm=pt["penetration_mm"], max_pressure_MPa=sums["p"], area_mm2=sums["area"],
+                         x_offset_mm=pt["x_offset_mm"])
 
 
-def _law(rail: str, gap: float, v23: np.ndarray) -> ForceLaw:
-    """A rail's aggregated vertical law from interpolated table data (no contact model behind it)."""
-    cand = SimpleNamespace(rail=rail, gap_mm=float(gap), contact_angle_rad=0.0)
-    v23 = np.asarray(v23, dtype=float)
-    return ForceLaw(cand, approach_mm=CLOSURE_MM, force23=v23)
+def _blend_values(corners, total: float) -> tuple:
+    """NODE_FIELDS blended; a gap infinite at any node (no switch rail there) stays infinite."""
+    out = []
+    for f in range(len(NODE_FIELDS)):
+        vals = [node.values[f] for _, node in corners]
+        if any(math.isinf(v) for v in vals):
+            out.append(math.inf)
+        else:
+            out.append(sum(w * v for (w, _), v in zip(corners, vals)) / total)
+    return tuple(out)
 
 
-
-def _at(c: float, table: np.ndarray) -> float:
-    """Linear lookup on the closure grid, the last segment extended."""
-    if c <= CLOSURE_MM[-1]:
-        return float(np.interp(c, CLOSURE_MM, table))
-    slope = (table[-1] - table[-2]) / (CLOSURE_MM[-1] - CLOSURE_MM[-2])
-    return float(table[-1] + slope * (c - CLOSURE_MM[-1]))
-
-
-def _reference_patch(lw: ForceLaw) -> tuple[float, float]:
-    """Max pressure and area of a candidate at the reference normal force."""
-    # inverted from the tabulated law rather than root-found: the build's hot path
-    d_ref = max(float(np.interp(_N_REF ** (2.0 / 3.0), lw.force23, lw.approach_mm)), 1e-4)
-    force, p_max, area = lw.contact.peak_and_area(d_ref)
-    ratio = _N_REF / max(force, 1e-300)
-    return p_max * ratio ** (1.0 / 3.0), area * ratio ** (2.0 / 3.0)
+def _solution(s_m, y_mm, load_N, K, state, sw, share, contacts, values) -> Solution:
+    roll, drop, g_st, g_sw = values
+    rigid = RigidContact(s_m=float(s_m), y_mm=float(y_mm), yaw_mrad=0.0, roll_rad=roll, drop_mm=drop,
+                         g_stock_mm=g_st, g_switch_mm=g_sw, candidates=(), opposite=())
+    return Solution(s_m=float(s_m), y_mm=float(y_mm), yaw_mrad=0.0, load_N=float(load_N),
+                    relative_motion=K is not None, state=state, switch_share=float(sw), roll_rad=roll,
+                    approach_mm=share.approach_mm, stock_deflection_mm=share.stock_deflection_mm,
+                    contacts=contacts, rigid=rigid)
 
 
 def _rigid_all(model, s, y):

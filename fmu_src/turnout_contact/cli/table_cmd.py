@@ -32,7 +32,7 @@ def run(args) -> int:
     finally:
         bar.close()
     path = table.save(args.out)
-    bad = int((~table.data["ok"]).sum())
+    bad = table.nodes_without_equilibrium
     print(f"wrote {path}: {s.size} x {y.size} nodes (s {s[0]:g}..{s[-1]:g} m, y {y[0]:g}..{y[-1]:g} mm)"
           + (f", {bad} without equilibrium" if bad else ""))
     return 0
