@@ -68,7 +68,8 @@ def test_table_command_writes_a_loadable_table(capsys, tmp_path):
     code, out, _ = run(capsys, "table", "--s", "5.7:5.8:0.05", "--y", "0:1:0.5", "--out", str(out_file), "--quiet")
     assert code == 0 and out_file.exists()
     from turnout_contact.table import ContactTable
-    assert ContactTable.load(out_file).s_grid.size == 3
+    from turnout_contact import ContactModel
+    assert ContactTable.load(out_file, model=ContactModel()).s_grid.size == 3
 
 
 def test_console_script_entry_point():

@@ -4,7 +4,8 @@ Everything that does not depend on the load is tabulated once per node of an
 (s, y) grid (zero yaw): the rigid summary (roll, drop, both rails' gaps) and, for
 each candidate point of the panel side, its position, contact angle and gap, its
 force-approach law (the very table the exact solve interpolates) and its maximum
-pressure and patch area at ``PATCH_APPROACH_MM`` (ANALYN, tabulated once).
+pressure and patch area as functions of its approach (ANALYN, tabulated once on an
+adaptive grid that finds the kinks and jumps of ANALYN's pressure).
 
 A step at (s, y) takes the (up to four) nodes of its cell with their bilinear
 weights. Each node's laws enter one load sharing (``share_load``, the exact
@@ -19,19 +20,20 @@ the rail touches). The step returns a :class:`~turnout_contact.solution.Solution
 with one contact per rail; at a node it is that node's exact solution, with all
 its contacts.
 
-Accuracy (tested in tests/test_table.py):
+Accuracy (tested in tests/test_table.py, loads 30 to 130 kN, both modes):
 
-* at the nodes, the share, forces, approach, deflection, roll and every contact's
-  position and angle equal the exact solve's (same laws, same root find: to
-  rounding); maximum pressure and area are interpolated in the approach from their
-  tabulated values (log-log, 25 points from 1e-4 to 2 mm), within about 3 % of
-  the exact solve's. ANALYN's pressure jumps by up to 40 % at the approach where
-  a region changes from its Hertz ellipse to strips; within one approach step of
-  such a jump the table smooths it.
-* between nodes (cells of 0.05 m x 0.1 mm), the switch share is within 0.01 and
-  the forces within 1 % of the load over the paper's grid. Where the dominant
-  contact jumps (tread to flange), its position, rolling radius and angle are
-  blended across one cell, and so are pressure and area.
+* at the nodes, the state, share, forces, approach, deflection, roll and every
+  contact's position, rolling radius and angle equal the exact solve's (same laws,
+  same load sharing: to rounding); maximum pressure (typically within 0.5 %) and
+  area are interpolated log-log in the approach from their tabulated values, within
+  5 % of the exact solve's (ANALYN's area grows in steps as strips enter the patch).
+* between nodes (cells of 0.05 m x 0.1 mm, the paper's grid): switch share within
+  0.01, forces within 1 % of the load, approach and deflection within 0.01 mm, the
+  same state; dominant position and angle within 0.05 mm (rad), max pressure and
+  area within 5 % for 95 % of the points. The rest are cells where the dominant
+  contact jumps (tread to flange) or a second contact appears: there its position,
+  pressure and area are blended across the cell (up to the size of the jump).
+* no yaw: the FMU solves a step with yaw exactly.
 
 A lazily filled table (:meth:`ContactTable.lazy`, the FMU's default) computes a
 node on first use and keeps at most ``node_cache_size`` of them (least recently
@@ -63,8 +65,8 @@ from .validation import check_real
 TABLE_FORMAT = "turnout-contact-table/4"
 RAILS = ("stock", "switch")
 #: nodes a table keeps ready (a lazy table: computed; a loaded one: decoded), least
-#: recently used first out: about 10 kB each, so a few tens of MB at most
-NODE_CACHE_SIZE = 2048
+#: recently used first out: about 25 kB each, so 25 MB at most
+NODE_CACHE_SIZE = 1024
 #: normal approaches (mm) from which each candidate's max pressure and area are tabulated
 #: (ANALYN costs about 1 ms each without numba); below the first the patch is a Hertz
 #: ellipse, whose pressure and area the table scales as ``delta^1/2`` and ``delta``
@@ -76,8 +78,13 @@ _LOG_PATCH_APPROACH = np.log(PATCH_APPROACH_MM).tolist()
 PATCH_TOLERANCE = 0.02
 #: ... down to this width in log approach (a jump is smoothed over 1 % of the approach) ...
 PATCH_MIN_STEP = 0.01
+#: a step at that width still further off than this holds a jump of ANALYN's pressure or
+#: area (a region changing from its Hertz ellipse to strips), located by this many more
+#: halvings (to 1e-5 of the approach)
+PATCH_JUMP = 0.05
+PATCH_JUMP_HALVINGS = 10
 #: ... and at most this many points per candidate
-PATCH_MAX_POINTS = 56
+PATCH_MAX_POINTS = 96
 #: per-candidate values kept (rail as 0 stock / 1 switch)
 CANDIDATE_FIELDS = ("rail", "gap_mm", "contact_angle_rad", "y_rail_mm", "z_rail_mm", "y_wheel_mm",
                     "rolling_radius_mm", "x_offset_mm")
@@ -408,16 +415,33 @@ def _patch_table(lw: ForceLaw):
         err = max(abs(vm[q] - 0.5 * (pts[a][q] + pts[b][q])) for q in (0, 1))
         if err > PATCH_TOLERANCE and b - a > 2 * PATCH_MIN_STEP:
             heapq.heappush(heap, (-err, a, m, b))
+        elif err > PATCH_JUMP:
+            locate_jump(a, b)
+
+    def locate_jump(a, b):  # halve toward the half that keeps the change: a smooth one vanishes
+        for _ in range(PATCH_JUMP_HALVINGS):
+            m = 0.5 * (a + b)
+            vm = pts.get(m) or at(m)
+            pts[m] = vm
+            if _excess(pts[a], vm, m - a) >= _excess(vm, pts[b], b - m):
+                b = m
+            else:
+                a = m
 
     for a, b in zip(_LOG_PATCH_APPROACH[:-1], _LOG_PATCH_APPROACH[1:]):
         split(a, b)
     # the worst step first: the point budget goes where the interpolation is worst
-    while heap and len(pts) + 2 <= PATCH_MAX_POINTS:
+    while heap and len(pts) + 2 * (1 + PATCH_JUMP_HALVINGS) <= PATCH_MAX_POINTS:
         _, a, m, b = heapq.heappop(heap)
         split(a, m)
         split(m, b)
     xs = sorted(pts)
     return (xs, [pts[x][0] for x in xs], [pts[x][1] for x in xs])
+
+
+def _excess(va, vb, dx: float) -> float:
+    """How far log pressure and log area change over a step of ``dx`` beyond their Hertzian trend."""
+    return max(abs(vb[0] - va[0] - 0.5 * dx), abs(vb[1] - va[1] - dx))
 
 
 def _with_rail_gaps(laws, values) -> _Node:
