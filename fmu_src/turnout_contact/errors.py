@@ -55,4 +55,4 @@ class TableMismatchError(TurnoutContactError, ValueError):
         self.differences = list(differences)
         self.source = source
         super().__init__(f"{source} was built for another model ({'; '.join(self.differences)}); "
-                         "rebuild it with turnout-contact table and these options")
+                         "rebuild it with turnout-contact table and the model's options")

@@ -68,6 +68,8 @@ class ForceLaw:
         """This law with its forces multiplied by ``factor`` > 0, for ``candidate`` (its rail,
         gap and angle; the angle must be this law's): one node's weighted part of a contact
         table's interpolated rail law. It shares this law's approach grid."""
+        if self._a is None:
+            self._build()
         law = ForceLaw.__new__(ForceLaw)
         law.candidate, law._contact, law._E, law._nu = candidate, None, self._E, self._nu
         law._cos, law._patches = self._cos, None

@@ -65,8 +65,9 @@ from .validation import check_real
 TABLE_FORMAT = "turnout-contact-table/4"
 RAILS = ("stock", "switch")
 #: nodes a table keeps ready (a lazy table: computed; a loaded one: decoded), least
-#: recently used first out: about 25 kB each, so 25 MB at most
-NODE_CACHE_SIZE = 1024
+#: recently used first out: 25 to 50 kB each (a candidate whose patches are not tabulated yet
+#: keeps its ANALYN model), so 25 MB at most; a run's cells need a few nodes each
+NODE_CACHE_SIZE = 512
 #: normal approaches (mm) from which each candidate's max pressure and area are tabulated
 #: (ANALYN costs about 1 ms each without numba); below the first the patch is a Hertz
 #: ellipse, whose pressure and area the table scales as ``delta^1/2`` and ``delta``
@@ -110,14 +111,24 @@ class TableCandidate:
 
 
 class TabulatedLaw(ForceLaw):
-    """A candidate's force law and patch summary from table data (no ANALYN model behind it)."""
+    """A candidate's force law and patch summary from table data (no ANALYN model behind it,
+    or one kept only until its patch summary is first tabulated)."""
 
-    __slots__ = ("log_patch",)
+    __slots__ = ("_log_patch", "_source")
 
-    def __init__(self, candidate, approach_mm, force23, log_patch):
+    def __init__(self, candidate, approach_mm, force23, log_patch=None, source: ForceLaw | None = None):
         super().__init__(candidate, approach_mm=approach_mm, force23=force23)
-        # (log approach, log max pressure, log area) lists, increasing approach
-        self.log_patch = log_patch
+        self._log_patch, self._source = log_patch, source
+
+    @property
+    def log_patch(self):
+        """(log approach, log max pressure, log area) lists, increasing approach; tabulated
+        from the source law on first use (a lazy table's candidates that no load reaches
+        never cost their ANALYN patches)."""
+        if self._log_patch is None:
+            self._log_patch = _patch_table(self._source)
+            self._source = None
+        return self._log_patch
 
     def patch_summary(self, delta_n: float) -> tuple[float, float]:
         """``(max_pressure_MPa, area_mm2)`` interpolated log-log in the approach; below the
@@ -252,6 +263,8 @@ class ContactTable:
 
         Raises :class:`TableFileError` for a file that is not a table of this version and
         :class:`TableMismatchError` for a table of another model."""
+        if model is None or not hasattr(model, "geometry"):
+            raise InputError("model", model, "a contact table is loaded for the ContactModel it will be used with")
         path = Path(path)
         try:
             with np.load(path, allow_pickle=False) as f:
@@ -386,7 +399,7 @@ def _meta(model) -> dict:
 
 def _node_of(model, rc: RigidContact | None) -> _Node:
     """A node from its rigid contact (None: no equilibrium there): every panel-side
-    candidate's law (built now) and its patch summaries at PATCH_APPROACH_MM."""
+    candidate's law (built now) and its patch summaries (tabulated on first use)."""
     if rc is None:
         return _Node(ok=False)
     E, nu = model.material.E_MPa, model.material.nu
@@ -394,7 +407,7 @@ def _node_of(model, rc: RigidContact | None) -> _Node:
     for c in rc.candidates:
         lw = ForceLaw.of(c, E, nu)   # as the exact solve builds it
         cand = TableCandidate(**{f: getattr(c, f) for f in CANDIDATE_FIELDS})
-        laws.append(TabulatedLaw(cand, lw.approach_mm, lw.force23, _patch_table(lw)))
+        laws.append(TabulatedLaw(cand, lw.approach_mm, lw.force23, source=lw))
     return _with_rail_gaps(laws, (rc.roll_rad, rc.drop_mm, rc.g_stock_mm, rc.g_switch_mm))
 
 
