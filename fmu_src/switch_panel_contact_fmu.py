@@ -258,25 +258,19 @@ class SwitchPanelContact(Fmi2Slave):
             raise _BadInput(f"parameter solver_mode = {mode!r} must be 0 or 1")
         if mode == 0:
             return _ExactSolver(model)
-        table = self._table(model)
-        if table is None:
-            self._warn_once("tables", "solver_mode = 1: tables not available in this solver version; "
-                                      "the exact solve is used")
-            return _ExactSolver(model)
-        if callable(getattr(table, "covers", None)):     # a turnout_contact.table.ContactTable
-            return _TableSolver(model, table, self._warn_once)
-        return table                                     # already solves like the model
+        return _TableSolver(model, self._table(model), self._warn_once)
 
     def _table(self, model):
-        """The contact table: from the table_file parameter, else tabulated by the model now."""
-        if self.table_file:
-            from turnout_contact.table import ContactTable
-            return ContactTable.load(self._resource_path(self.table_file))
-        for name in ("tabulated", "tabulate"):
-            make = getattr(model, name, None)
-            if callable(make):
-                return make()
-        return None
+        """The contact table: from the table_file parameter (refused if it was built for another
+        model), else filled lazily by the model along the run."""
+        if not self.table_file:
+            return model.tabulated()
+        from turnout_contact.errors import TableFileError, TableMismatchError
+        from turnout_contact.table import ContactTable
+        try:
+            return ContactTable.load(self._resource_path(self.table_file), model=model)
+        except (TableFileError, TableMismatchError) as e:
+            raise _BadInput(f"parameter table_file = {self.table_file!r}: {e}") from None
 
     def _resource_path(self, name: str) -> str:
         # A relative file name shipped in the FMU resources wins over a built-in of that name only
@@ -308,8 +302,7 @@ class SwitchPanelContact(Fmi2Slave):
         self._publish(self._solver.solve(**self._solver_inputs()))
 
     def _publish(self, sol):
-        if not hasattr(sol, "rail_total"):
-            return self._publish_table(sol)
+        """Outputs from a Solution (the exact solve's or the table's)."""
         self.contact_state = _STATE_CODE[sol.state]
         self.switch_share = float(sol.switch_share)
         for rail in ("stock", "switch"):
@@ -332,23 +325,6 @@ class SwitchPanelContact(Fmi2Slave):
         self.opposite_rolling_radius = _si_or_zero(sol.opposite_rolling_radius_mm)
         self.rolling_radius_difference = _si_or_zero(sol.rolling_radius_difference_mm)
 
-    def _publish_table(self, ts):
-        """Outputs from a table step (turnout_contact.table.TableSolution: per-rail dicts)."""
-        self.contact_state = _STATE_CODE[ts.state]
-        self.switch_share = float(ts.switch_share)
-        for rail in ("stock", "switch"):
-            setattr(self, f"{rail}_normal_force", float(ts.normal_N[rail]))
-            setattr(self, f"{rail}_vertical_force", float(ts.vertical_N[rail]))
-            setattr(self, f"{rail}_lateral_force", float(ts.lateral_N[rail]))
-            point = ts.point[rail]
-            for suffix, attr, f in _POINT_MAP:
-                setattr(self, f"{rail}_{suffix}", 0.0 if point is None else float(point[attr]) * f)
-            setattr(self, f"{rail}_max_pressure", float(ts.max_pressure_MPa[rail]) * 1e6)
-            setattr(self, f"{rail}_contact_area", float(ts.area_mm2[rail]) * 1e-6)
-        self.stock_rail_deflection = float(ts.stock_deflection_mm) * 1e-3
-        self.wheel_approach = float(ts.approach_mm) * 1e-3
-        self.wheelset_roll = float(ts.roll_rad)
-
     # -- logging ------------------------------------------------------------------------
     def _error(self, msg: str):
         self.log(msg, status=Fmi2Status.error, category="logStatusError")
@@ -364,7 +340,8 @@ class SwitchPanelContact(Fmi2Slave):
         if name in _INPUT_MAP:
             var = _INPUT_MAP[name][0]
             return f"input {var} = {getattr(self, var)!r}{_unit_text(var)}: {getattr(e, 'reason', e)} (solver: {e})"
-        if type(e).__name__ == "NoContactError":
+        from turnout_contact.errors import NoContactError
+        if isinstance(e, NoContactError):
             return (f"no equilibrium at lateral_displacement = {self.lateral_displacement!r} m, "
                     f"section_position = {self.section_position!r} m: {e}")
         return f"{type(e).__name__}: {e}"

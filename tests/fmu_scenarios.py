@@ -211,16 +211,30 @@ def bad_parameters(fmu: str):
     return out
 
 
-def make_table(solver_parent: str, path: str, s_grid, y_grid):
+def make_table(solver_parent: str, path: str, s_grid, y_grid, model=None):
     """A contact table built ahead with the library (as `turnout-contact table` does)."""
     sys.path.insert(0, solver_parent)
     from turnout_contact.model import ContactModel
     from turnout_contact.table import ContactTable
-    try:
-        table = ContactTable.build(ContactModel(), s_grid, y_grid)
-    except AttributeError as e:          # the table API is still being written
-        return {"skip": f"ContactTable.build not usable yet: {e}"}
+    table = ContactTable.build(ContactModel(**(model or {})), s_grid, y_grid)
     return {"path": str(table.save(path))}
+
+
+def table_file_init(fmu: str, table_file: str):
+    """solver_mode 1 with a table file: the status of exitInitializationMode and the log."""
+    from fmpy.fmi1 import FMICallException
+    d = Driver(_unzip(fmu))
+    d.fmu.setupExperiment(startTime=0.0)
+    d.fmu.enterInitializationMode()
+    d.set(solver_mode=1, table_file=table_file)
+    try:
+        d.fmu.exitInitializationMode()
+        init = 0
+    except FMICallException as e:
+        init = e.status
+    step = d.step()
+    d.close()
+    return {"init": init, "step": step, "log": d.log}
 
 
 def table_file_run(fmu: str, table_file: str, points):

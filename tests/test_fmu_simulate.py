@@ -194,13 +194,10 @@ def test_table_mode_agrees_with_exact(fmu, sweep_result):
 def test_table_file_built_ahead(fmu, tmp_path):
     made = run_fresh("make_table", solver_parent=str(SOLVER_SRC.parent), path=str(tmp_path / "table.npz"),
                      s_grid=[5.2 + 0.1 * k for k in range(13)], y_grid=[0.5 * k for k in range(25)])
-    if "skip" in made:
-        pytest.skip(made["skip"])
     inside = [(0.002, 5.5, 80e3, 0.0), (0.006, 5.9, 60e3, 0.0)]
     outside = [(0.002, 3.0, 80e3, 0.0), (0.002, 5.5, 80e3, 0.002)]     # s off the grid; yaw
     r = run_fresh("table_file_run", fmu=fmu, table_file=made["path"], points=inside + outside)
     assert [row["status"] for row in r["rows"]] == [0] * 4
-    assert not any("tables not available" in m[2] for m in r["log"])
     want = _reference(inside + outside)
     for got, exp, (_, _, q, _) in zip(r["rows"], want, inside + outside):
         assert abs(got["switch_share"] - exp["switch_share"]) <= 0.01
@@ -208,3 +205,15 @@ def test_table_file_built_ahead(fmu, tmp_path):
     _assert_rows_close(r["rows"][2:], want[2:])          # exact solve off the table / with yaw
     warned = [m[2] for m in r["log"] if m[0] == 1]
     assert any("outside the table" in w for w in warned) and any("zero yaw" in w for w in warned)
+
+
+@pytest.mark.parametrize("model, words", [({"wheel": "s1002"}, ["wheel profile", "s1002", "lma"]),
+                                          ({"back_to_back_mm": 1360.0}, ["back to back", "1360", "1353"])])
+def test_a_table_built_for_another_model_is_refused_at_initialisation(fmu, tmp_path, model, words):
+    """Issue 18 item 1: the S1002 table used with the LMA wheel gave S1002's share silently."""
+    made = run_fresh("make_table", solver_parent=str(SOLVER_SRC.parent), path=str(tmp_path / "t.npz"),
+                     s_grid=[5.7, 5.8, 5.9], y_grid=[1.9, 2.0, 2.1], model=model)
+    r = run_fresh("table_file_init", fmu=fmu, table_file=made["path"])
+    assert r["init"] == 3 and r["step"] == 2, r
+    errors = [m[2] for m in r["log"] if m[0] >= 3]
+    assert errors and "table_file" in errors[0] and all(w in errors[0] for w in words), errors

@@ -140,8 +140,7 @@ class Solution:
     @property
     def opposite_rolling_radius_mm(self) -> float:
         """Rolling radius of the opposite wheel at its rigid contact point (nan if none)."""
-        opposite = self.rigid.opposite
-        return min(opposite, key=lambda c: c.gap_mm).rolling_radius_mm if opposite else math.nan
+        return self.rigid.opposite_rolling_radius_mm
 
     @property
     def rolling_radius_difference_mm(self) -> float:

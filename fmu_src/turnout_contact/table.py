@@ -62,7 +62,7 @@ from .model_identity import identity_differences, model_identity
 from .solution import ContactResult, Solution, contact_state
 from .validation import check_real
 
-TABLE_FORMAT = "turnout-contact-table/4"
+TABLE_FORMAT = "turnout-contact-table/5"   # 5: the opposite wheel's rolling radius per node
 RAILS = ("stock", "switch")
 #: most nodes of a built table (a few kB each: 250,000 is near 1 GB; a whole panel at
 #: 0.05 m by 0.1 mm is about 62,000)
@@ -93,7 +93,7 @@ PATCH_MAX_POINTS = 96
 CANDIDATE_FIELDS = ("rail", "gap_mm", "contact_angle_rad", "y_rail_mm", "z_rail_mm", "y_wheel_mm",
                     "rolling_radius_mm", "x_offset_mm")
 #: per-node rigid values kept
-NODE_FIELDS = ("roll_rad", "drop_mm", "g_stock_mm", "g_switch_mm")
+NODE_FIELDS = ("roll_rad", "drop_mm", "g_stock_mm", "g_switch_mm", "opposite_rolling_radius_mm")
 #: dominant-contact values blended between nodes
 _POINT_FIELDS = ("y_rail_mm", "z_rail_mm", "y_wheel_mm", "rolling_radius_mm", "contact_angle_rad",
                  "penetration_mm", "x_offset_mm")
@@ -164,7 +164,7 @@ class _Shifted:
 class _Node:
     ok: bool
     laws: tuple = ()
-    values: tuple = (0.0, 0.0, math.inf, math.inf)   # NODE_FIELDS
+    values: tuple = (0.0, 0.0, math.inf, math.inf, math.nan)   # NODE_FIELDS
     rail_gap: dict | None = None                       # rail -> smallest candidate gap
 
 
@@ -328,7 +328,7 @@ class ContactTable:
         """A node's own laws: the exact solve's load sharing and contacts."""
         share = share_load(list(node.laws), load_N, K)
         contacts = loaded_contacts(share, load_N)
-        roll, drop, g_st, g_sw = node.values
+        roll, drop, g_st, g_sw, _ = node.values
         state, sw = contact_state(share.vertical_on("stock"), share.vertical_on("switch"), load_N, g_st <= g_sw)
         return _solution(s_m, y_mm, load_N, K, state, sw, share, tuple(contacts), node.values)
 
@@ -414,7 +414,8 @@ def _node_of(model, rc: RigidContact | None) -> _Node:
         lw = ForceLaw.of(c, E, nu)   # as the exact solve builds it
         cand = TableCandidate(**{f: getattr(c, f) for f in CANDIDATE_FIELDS})
         laws.append(TabulatedLaw(cand, lw.approach_mm, lw.force23, source=lw))
-    return _with_rail_gaps(laws, (rc.roll_rad, rc.drop_mm, rc.g_stock_mm, rc.g_switch_mm))
+    return _with_rail_gaps(laws, (rc.roll_rad, rc.drop_mm, rc.g_stock_mm, rc.g_switch_mm,
+                                  rc.opposite_rolling_radius_mm))
 
 
 def _patch_table(lw: ForceLaw):
@@ -569,10 +570,20 @@ def _blend_values(corners, total: float) -> tuple:
     return tuple(out)
 
 
+@dataclass(frozen=True)
+class TabulatedRigid(RigidContact):
+    """The rigid summary a table keeps: no candidates, the opposite wheel's rolling radius as a number."""
+    opposite_radius_mm: float = math.nan
+
+    @property
+    def opposite_rolling_radius_mm(self) -> float:
+        return self.opposite_radius_mm
+
+
 def _solution(s_m, y_mm, load_N, K, state, sw, share, contacts, values) -> Solution:
-    roll, drop, g_st, g_sw = values
-    rigid = RigidContact(s_m=float(s_m), y_mm=float(y_mm), yaw_mrad=0.0, roll_rad=roll, drop_mm=drop,
-                         g_stock_mm=g_st, g_switch_mm=g_sw, candidates=(), opposite=())
+    roll, drop, g_st, g_sw, r_opp = values
+    rigid = TabulatedRigid(s_m=float(s_m), y_mm=float(y_mm), yaw_mrad=0.0, roll_rad=roll, drop_mm=drop,
+                           g_stock_mm=g_st, g_switch_mm=g_sw, candidates=(), opposite=(), opposite_radius_mm=r_opp)
     return Solution(s_m=float(s_m), y_mm=float(y_mm), yaw_mrad=0.0, load_N=float(load_N),
                     relative_motion=K is not None, state=state, switch_share=float(sw), roll_rad=roll,
                     approach_mm=share.approach_mm, stock_deflection_mm=share.stock_deflection_mm,

@@ -61,6 +61,11 @@ class RigidContact:
     roll_residual_mm: float = 0.0
 
     @property
+    def opposite_rolling_radius_mm(self) -> float:
+        """Rolling radius of the opposite wheel at its rigid contact point (nan if none)."""
+        return min(self.opposite, key=lambda c: c.gap_mm).rolling_radius_mm if self.opposite else math.nan
+
+    @property
     def primary(self) -> str:
         """Rail that carries the primary contact point (gap 0)."""
         return "stock" if self.g_stock_mm <= self.g_switch_mm else "switch"
