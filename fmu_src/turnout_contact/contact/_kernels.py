@@ -5,11 +5,13 @@ formulas in the same order of operations, per approach and well in plain loops (
 numpy path's cost on these small arrays is call overhead, not arithmetic). Results
 agree to rounding (transcendental functions and sums may differ in the last bits).
 
-Data layout (``AnalynContact._kernel_data``): the wells' sorted tables of
-``_ramp_table`` concatenated in well order, ``hs`` (n,) and ``cum`` (rows, n + n_wells),
-well w's part being ``hs[lo:hi]`` and ``cum[:, lo + w:hi + w + 1]``; ``order`` (n,) the
-sorted order within each well (general branch only, else empty); per-well bounds
-``wi`` (n_wells, 2) and scalars ``wf`` (n_wells, 7), columns below.
+Data layout (``AnalynContact._kernel_data``): the regions' (``AnalynContact.regions``)
+strips one after the other, region w's ``m = hi - lo`` strips ``lo..hi-1`` at entries
+``off..off+m-1`` (``wi[w] = lo, hi, off``; one region: all strips, off 0) of ``h_rel``, ``c``
+and of their sorted tables of ``_ramp_table``, ``hs`` (total,) and ``cum`` (rows, total +
+n_regions), region w's part being ``hs[off:off + m]`` and ``cum[:, off + w:off + m + w + 1]``;
+``order`` (total,) the sorted order within each region (general branch only, else empty);
+per-region scalars ``wf`` (n_regions, N_COLUMNS), columns below.
 """
 from __future__ import annotations
 
@@ -26,9 +28,11 @@ TABLES = np.ascontiguousarray(np.vstack((_TABLE_L, _TABLE, _Q, _Q1, _Q2)))
 _EPS_X, _EPS_Y, _F, _QT, _QT1, _QT2 = 1, 2, 3, 4, 5, 6
 #: branches of the longitudinal factor (``AnalynContact._state``)
 UNIFORM, TAYLOR, GENERAL = 0, 1, 2
-#: columns of the per-well scalars wf: bottom of h, log A0, Hertz approach coefficient kappa,
-#: has a Hertz fallback (1/0), and the fallback's alpha, m1 and major-along-x (1/0)
-HMIN, LOGA0, KAPPA, HAS_HERTZ, ALPHA, M1, MAJOR_X = range(7)
+#: columns of the per-region scalars wf: bottom of h, log A0, Hertz approach coefficient kappa,
+#: has a Hertz fallback (1/0), the fallback's alpha, m1 and major-along-x (1/0), and the
+#: approaches between which it is one region (``AnalynContact.levels``)
+HMIN, LOGA0, KAPPA, HAS_HERTZ, ALPHA, M1, MAJOR_X, LEVEL_LO, LEVEL_HI = range(9)
+N_COLUMNS = 9
 
 
 # (the helpers index the tables in place: array views inside a kernel cost reference counting)
@@ -96,12 +100,13 @@ def _count_below(hs, lo, hi, x):
 
 
 @kernel
-def _general_sum(x, L0, jl, lo, hi, hs, order, c, h_rel, T):
-    """``_contact_sums`` of the well ``[lo, hi)`` and level x, before its factor dt: the strips
-    below x in the well's sorted order, summed in that order (jl: the cell of L0, a first guess)."""
+def _general_sum(x, L0, jl, off, end, hs, order, c, h_rel, T):
+    """``_contact_sums`` of the region at entries ``[off, end)`` and level x, before its factor dt:
+    the strips below x in the region's sorted order, summed in that order (jl: the cell of L0, a
+    first guess)."""
     total = 0.0
-    for j in range(lo, lo + _count_below(hs, lo, hi, x)):
-        i = order[j] + lo
+    for j in range(off, off + _count_below(hs, off, end, x)):
+        i = order[j] + off
         L = c[i] + L0
         jl = _cell(L, T, jl)
         total += (x - h_rel[i]) * _interp(jl, L, T, _EPS_X) * _interp(jl, L, T, _F)
@@ -109,22 +114,29 @@ def _general_sum(x, L0, jl, lo, hi, hs, order, c, h_rel, T):
 
 
 @kernel
+def _in_contact(delta, w, wf):
+    """``_state``'s ``pos``: the approach exceeds region w's bottom and it is one region there."""
+    return delta - wf[w, HMIN] > 0.0 and delta > wf[w, LEVEL_LO] and delta <= wf[w, LEVEL_HI]
+
+
+@kernel
 def _well_state(delta, w, guess, mode, wi, wf, hs, cum, order, c, h_rel, dt, min_strips, E_star, T):
-    """``(force, eps_y, ed, L0, strips, cell of L0)`` of well w at approach delta as ``_state``
-    computes them (guess: a first guess of the cell); force 0 at or below the well's bottom (the
-    other values are then unused)."""
-    d = delta - wf[w, HMIN]
-    if not d > 0.0:
+    """``(force, eps_y, ed, L0, strips, cell of L0)`` of region w at approach delta as ``_state``
+    computes them (guess: a first guess of the cell); force 0 where it is not in contact
+    (``_in_contact``; the other values are then unused)."""
+    if not _in_contact(delta, w, wf):
         return 0.0, 1.0, 0.0, 0.0, 0.0, guess
-    lo, hi = wi[w, 0], wi[w, 1]
-    k = lo + w + _count_below(hs, lo, hi, d)  # the ramp sums x V[k] - HV[k] of _ramp_sums
+    d = delta - wf[w, HMIN]
+    off = wi[w, 2]
+    end = off + wi[w, 1] - wi[w, 0]
+    k = off + w + _count_below(hs, off, end, d)  # the ramp sums x V[k] - HV[k] of _ramp_sums
     inv_root_B = max(d * cum[0, k] - cum[1, k], _TINY) * 0.75 / (d * math.sqrt(d))
     L0 = wf[w, LOGA0] + 2.0 * math.log(inv_root_B)
     jl = _cell(L0, T, guess)
     eps_y = _interp(jl, L0, T, _EPS_Y)
     ed = max(eps_y * d, 0.0)
     scale = (0.5 * math.pi * E_star) / eps_y
-    k = lo + w + _count_below(hs, lo, hi, ed)
+    k = off + w + _count_below(hs, off, end, ed)
     if mode == UNIFORM:
         F0 = _interp(jl, L0, T, _F)
         force = scale * (F0 * _interp(jl, L0, T, _EPS_X)) * (ed * cum[0, k] - cum[1, k])
@@ -133,7 +145,7 @@ def _well_state(delta, w, guess, mode, wi, wf, hs, cum, order, c, h_rel, dt, min
         s0, s1, s2 = ed * cum[0, k] - cum[1, k], ed * cum[2, k] - cum[3, k], ed * cum[4, k] - cum[5, k]
         force = scale * (Q * s0 + Q1 * s1 + 0.5 * Q2 * s2)
     else:
-        force = scale * (_general_sum(ed, L0, jl, lo, hi, hs, order, c, h_rel, T) * dt)
+        force = scale * (_general_sum(ed, L0, jl, off, end, hs, order, c, h_rel, T) * dt)
     strips = math.sqrt(ed) * inv_root_B * (2.0 / dt)
     if wf[w, HAS_HERTZ] != 0.0:
         w_hertz = min(max(2.0 - strips / min_strips, 0.0), 1.0)
@@ -144,10 +156,10 @@ def _well_state(delta, w, guess, mode, wi, wf, hs, cum, order, c, h_rel, dt, min
 
 @kernel
 def well_forces(delta, mode, wi, wf, hs, cum, order, c, h_rel, dt, min_strips, E_star, T):
-    """Force of each well at each approach, (len(delta), n_wells): ``_state(delta)``."""
+    """Force of each region at each approach, (len(delta), n_regions): ``_state(delta)``."""
     nw = wi.shape[0]
     out = np.empty((delta.size, nw))
-    cells = np.zeros(nw, dtype=np.int64)  # each well's last cell: the next approach's first guess
+    cells = np.zeros(nw, dtype=np.int64)  # each region's last cell: the next approach's first guess
     for i in range(delta.size):
         for w in range(nw):
             out[i, w], _, _, _, _, cells[w] = _well_state(delta[i], w, cells[w], mode, wi, wf, hs, cum, order,
@@ -158,24 +170,25 @@ def well_forces(delta, mode, wi, wf, hs, cum, order, c, h_rel, dt, min_strips, E
 @kernel
 def peak_and_area(delta, A, mode, wi, wf, hs, cum, order, c, h_rel, dt, min_strips, E_star, T):
     """``(force, max pressure, area)`` of the strips ``_contact_strips`` gives at one approach
-    (A: the strips' longitudinal curvatures): a well's own strips in contact, or its
+    (A: the strips' longitudinal curvatures): a region's own strips in contact, or its
     Hertz-fallback ellipse below min_strips strips."""
     force, p_max, area = 0.0, 0.0, 0.0
     for w in range(wi.shape[0]):
         f, eps_y, ed, L0, strips, jl = _well_state(delta, w, T.shape[1] // 2, mode, wi, wf, hs, cum, order, c,
                                                    h_rel, dt, min_strips, E_star, T)
         force += f
-        if not delta - wf[w, HMIN] > 0.0:
+        if not _in_contact(delta, w, wf):
             continue
         well_area = 0.0
         if strips < min_strips and wf[w, HAS_HERTZ] != 0.0:
             p, well_area = _hertz_peak_and_area(f, wf[w, ALPHA], wf[w, M1], wf[w, MAJOR_X] != 0.0)
             p_max = max(p_max, p)
         else:
+            shift = wi[w, 2] - wi[w, 0]  # strip i is entry i + shift of the region's arrays
             for i in range(wi[w, 0], wi[w, 1]):
-                g = ed - h_rel[i]
+                g = ed - h_rel[i + shift]
                 if g > 0.0:
-                    L = c[i] + L0
+                    L = c[i + shift] + L0
                     jl = _cell(L, T, jl)
                     eps_x, F = _interp(jl, L, T, _EPS_X), _interp(jl, L, T, _F)
                     a = math.sqrt(g / A[i] * eps_x / eps_y)
@@ -336,6 +349,43 @@ def find_wells(h, min_prominence):
 
 
 @kernel
+def regions(h, wi, i_min):
+    """``_regions`` of the wells ``(wi, i_min)`` of :func:`find_wells`: the regions' bounds and
+    entry offsets (n_regions, 3: lo, hi, off), minima (n_regions,) and levels (n_regions, 2)."""
+    nw = wi.shape[0]
+    nr = 2 * nw - 1
+    out = np.empty((nr, 3), dtype=np.int64)
+    mins = np.empty(nr, dtype=np.int64)
+    levels = np.empty((nr, 2))
+    for w in range(nw):
+        out[w, 0], out[w, 1] = wi[w, 0], wi[w, 1]
+        mins[w] = i_min[w]
+        levels[w, 0], levels[w, 1] = -np.inf, np.inf
+    crests = np.empty(nw - 1)
+    for k in range(nw - 1):
+        crests[k] = h[wi[k + 1, 0] - 1]
+    group = np.arange(nw)
+    new = nw
+    for k in stable_argsort(crests):  # as sorted(): stable, so ties from the left
+        left, right = group[k], group[k + 1]
+        lo, hi = out[left, 0], out[right, 1]
+        levels[left, 1] = crests[k]
+        levels[right, 1] = crests[k]
+        out[new, 0], out[new, 1] = lo, hi
+        mins[new] = _segment_argmin(h, lo, hi)
+        levels[new, 0], levels[new, 1] = crests[k], np.inf
+        for j in range(nw):
+            if group[j] == left or group[j] == right:
+                group[j] = new
+        new += 1
+    off = 0
+    for r in range(nr):
+        out[r, 2] = off
+        off += out[r, 1] - out[r, 0]
+    return out, mins, levels
+
+
+@kernel
 def _quadratic_at(t, h, i, points):
     """``LocalGeometry.lateral_curvature_at_min(i, points)`` (``local._quadratic_coefficient``,
     its sums in the same order)."""
@@ -374,44 +424,54 @@ def _quadratic_at(t, h, i, points):
 @kernel
 def setup(h, t, A, logA, dt, min_prominence, taylor_limit):
     """Everything ``AnalynContact.__init__`` derives from the separation field, in the packed
-    layout of the kernels above: ``(mode, wi, i_min, wf, hs, cum, order, c, h_rel, B)`` with wf's
-    HMIN and LOGA0 columns filled (the Hertz ones zero) and B the lateral curvature of h at each
-    well's minimum (``lateral_curvature_at_min``). logA is ``np.log(A)`` (numpy's logarithm: the
-    same values as the numpy path)."""
+    layout of the kernels above: ``(mode, wells, wi, i_min, wf, hs, cum, order, c, h_rel, B)``
+    with wells (n_wells, 3: lo, hi, i_min), the regions' bounds wi and minima i_min of
+    :func:`regions`, wf's HMIN, LOGA0 and LEVEL columns filled (the Hertz ones zero) and B the
+    lateral curvature of h at each region's minimum (``lateral_curvature_at_min``). logA is
+    ``np.log(A)`` (numpy's logarithm: the same values as the numpy path)."""
     n = h.size
-    wi, i_min = find_wells(h, min_prominence)
+    well_bounds, well_min = find_wells(h, min_prominence)
+    nw0 = well_bounds.shape[0]
+    wells = np.empty((nw0, 3), dtype=np.int64)
+    for w in range(nw0):
+        wells[w, 0], wells[w, 1], wells[w, 2] = well_bounds[w, 0], well_bounds[w, 1], well_min[w]
+    wi, i_min, levels = regions(h, well_bounds, well_min)
     nw = wi.shape[0]
-    wf = np.zeros((nw, 7))
-    h_rel = np.empty(n)
-    c = np.empty(n)
+    total = wi[nw - 1, 2] + wi[nw - 1, 1] - wi[nw - 1, 0]
+    wf = np.zeros((nw, N_COLUMNS))
+    h_rel = np.empty(total)
+    c = np.empty(total)
     uniform = True
     c_max = 0.0
     for w in range(nw):
         hmin, logA0 = h[i_min[w]], logA[i_min[w]]
         wf[w, HMIN], wf[w, LOGA0] = hmin, logA0
+        wf[w, LEVEL_LO], wf[w, LEVEL_HI] = levels[w, 0], levels[w, 1]
+        shift = wi[w, 2] - wi[w, 0]
         for i in range(wi[w, 0], wi[w, 1]):
-            h_rel[i] = h[i] - hmin
-            c[i] = logA[i] - logA0
-            c_max = max(c_max, abs(c[i]))
+            h_rel[i + shift] = h[i] - hmin
+            c[i + shift] = logA[i] - logA0
+            c_max = max(c_max, abs(c[i + shift]))
             if A[i] != A[0]:
                 uniform = False
     mode = UNIFORM if uniform else TAYLOR if c_max <= taylor_limit else GENERAL
     rows = 6 if mode == TAYLOR else 2
-    hs = np.empty(n)
-    cum = np.empty((rows, n + nw))
-    order = np.empty(n if mode == GENERAL else 0, dtype=np.intp)
+    hs = np.empty(total)
+    cum = np.empty((rows, total + nw))
+    order = np.empty(total if mode == GENERAL else 0, dtype=np.intp)
     for w in range(nw):
-        lo, hi = wi[w, 0], wi[w, 1]
-        o = stable_argsort(h_rel[lo:hi])  # as _ramp_table's
+        off = wi[w, 2]
+        m = wi[w, 1] - wi[w, 0]
+        o = stable_argsort(h_rel[off:off + m])  # as _ramp_table's
         if mode == GENERAL:
-            order[lo:hi] = o
-        base = lo + w  # the well's leading 0 column
+            order[off:off + m] = o
+        base = off + w  # the region's leading 0 column
         for r in range(rows):
             cum[r, base] = 0.0
-        for j in range(hi - lo):
-            i = lo + o[j]
+        for j in range(m):
+            i = off + o[j]
             x = h_rel[i]
-            hs[lo + j] = x
+            hs[off + j] = x
             col = base + j + 1
             cum[0, col] = cum[0, col - 1] + dt
             cum[1, col] = cum[1, col - 1] + dt * x
@@ -425,4 +485,4 @@ def setup(h, t, A, logA, dt, min_prominence, taylor_limit):
     B = np.empty(nw)
     for w in range(nw):
         B[w] = _quadratic_at(t, h, i_min[w], 5)
-    return mode, wi, i_min, wf, hs, cum, order, c, h_rel, B
+    return mode, wells, wi, i_min, wf, hs, cum, order, c, h_rel, B

@@ -31,11 +31,20 @@ at approach ``delta`` (all lengths mm):
    it is the 2-D line-contact law). For ``h = B t^2`` this is the Hertz
    ``p0 sqrt(1 - t^2/b^2)``; strip force ``pi/2 p0(t) a(t)``.
 
-Regions. The strips are split into wells at the ridges (local maxima) of h, so
-two separate wells are two regions whose forces add; a ridge lower than
-``min_prominence_mm`` above the shallower well's bottom is not a ridge. When the
-approach floods a ridge the two wells keep being evaluated separately (the lead's
-candidate splitting normally prevents this); force stays continuous.
+Regions. A region is a connected set of strips in interpenetration at the approach, as
+ANALYN treats them: separate regions are separate contacts whose forces add, one region is
+one contact however its separation field is shaped. The strips are split into wells at the
+ridges (local maxima) of h (a ridge lower than ``min_prominence_mm`` above the shallower
+well's bottom is a ripple, not a ridge); neighbouring wells are one region once the approach
+floods the crest between them (``delta > crest``). The regions every approach can form (the
+wells, and their unions as the approach floods the crests, lowest first) are set up once,
+each with the approaches at which it is one connected region. So what a contact gives does
+not depend on ridges its approach floods, however high they are: a ridge of 1e-4 mm under
+an approach of 0.06 mm, present in one section and not in the next, changes nothing. The
+force law steps where an approach floods a real ridge (two patches merge into one, the
+region's equivalent curvature jumps with its area); the step is of the order of the
+shallower patch's share of the interpenetration area, nil for a ridge that barely rises
+above the shallower well's bottom.
 
 Hertz fallback. Where a region's reduced patch spans fewer than ``min_strips``
 strips the strip sums are too coarse; that region then uses Hertz with its
@@ -76,7 +85,11 @@ class AnalynContact:
     geom : the undeformed separation around the contact
     E, nu : Young's modulus (MPa) and Poisson's ratio of both bodies
     min_strips : below this many strips in contact a region falls back to Hertz
-    min_prominence_mm : smallest ridge of h that separates two wells (regions)
+    min_prominence_mm : smallest ridge of h that separates two wells (lower ones are ripples)
+
+    ``wells`` are the wells of h, ``regions`` the interpenetration regions they can form
+    (``(lo, hi_exclusive, i_min)`` strip ranges, the wells first) and ``levels`` (one row per
+    region) the approaches ``levels[r, 0] < delta <= levels[r, 1]`` at which region r is one.
     """
 
     def __init__(self, geom: LocalGeometry, E: float = 206000.0, nu: float = 0.3,
@@ -102,22 +115,27 @@ class AnalynContact:
             return
         self._kdata = None  # the numba kernels' view of the tables, built on their first use
         self.wells = _find_wells(h, prominence)  # ((lo, hi_exclusive, i_min), ...)
-        self._single = len(self.wells) == 1
-        self._sizes = [hi - lo for lo, hi, _ in self.wells]
-        i_min = [im for _, _, im in self.wells]
+        self.regions, self.levels = _regions(h, self.wells)
+        self._single = len(self.regions) == 1
+        self._sizes = [hi - lo for lo, hi, _ in self.regions]
+        # the regions' strips one after the other (regions overlap: a union holds its wells' strips)
+        self._offsets = np.cumsum([0] + self._sizes[:-1]).tolist()
+        strips = None if self._single else np.concatenate([np.arange(lo, hi) for lo, hi, _ in self.regions])
+        i_min = [im for _, _, im in self.regions]
         self._hmin = h[i_min]
         self._t_min = t[i_min]
-        self._h_rel = h - self._per_strip(self._hmin)
+        self._h_rel = (h if strips is None else h[strips]) - self._per_strip(self._hmin)
         logA = np.log(A)
         self._logA0 = logA[i_min]
-        self._c = logA - self._per_strip(self._logA0)    # log(A(t)/A0), A0 at the well's deepest strip
+        # log(A(t)/A0), A0 at the region's deepest strip
+        self._c = (logA if strips is None else logA[strips]) - self._per_strip(self._logA0)
         self._uniform_A = bool((A == A[0]).all())        # geom.has_uniform_A
         # strips whose A differs from the deepest strip's by less than a factor e^0.5 use a Taylor
         # expansion of the longitudinal factor (3 strip sums instead of a per-strip table look-up)
         self._taylor_A = not self._uniform_A and bool(np.abs(self._c).max() <= TAYLOR_LOG_A_LIMIT)
         c = self._c if self._taylor_A else None
-        tables = [_ramp_table(self._h_rel[lo:hi], None if c is None else c[lo:hi], dt)
-                  for lo, hi, _ in self.wells]
+        tables = [_ramp_table(self._h_rel[o:o + m], None if c is None else c[o:o + m], dt)
+                  for o, m in zip(self._offsets, self._sizes)]
         self._ramps = [(hs, cum) for hs, cum, _ in tables]
         # only the general branch needs the sorted order (kept once per contact law: memory)
         self._orders = None if self._uniform_A or self._taylor_A else [order for _, _, order in tables]
@@ -128,28 +146,33 @@ class AnalynContact:
 
     def _setup_kernel(self, geom: LocalGeometry, prominence: float) -> None:
         """The set-up of the numpy path by ``_kernels.setup``, straight into the packed layout of
-        ``_kernel_data``; the numpy path's per-well tables are views of it (``patch`` uses them)."""
+        ``_kernel_data``; the numpy path's per-region tables are views of it (``patch`` uses them)."""
         K = _kernels_module()
         t = geom.t
-        mode, wi, i_min, wf, hs, cum, order, c, h_rel, B = K.setup(
+        mode, wells, wi, i_min, wf, hs, cum, order, c, h_rel, B = K.setup(
             self._h, t, self._A, np.log(self._A), self._dt, prominence, TAYLOR_LOG_A_LIMIT)
         general = mode == K.GENERAL
+        self.levels = wf[:, K.LEVEL_LO:K.LEVEL_HI + 1]
         if wi.shape[0] == 1:  # the usual single well: its tables are the whole arrays
             im = int(i_min[0])
-            self.wells = ((0, t.size, im),)
+            self.wells = self.regions = ((0, t.size, im),)
             self._single = True
             self._sizes = [t.size]
+            self._offsets = [0]
             self._ramps = [(hs, cum)]
             self._orders = [order] if general else None
             self._hertz = [self._fallback(im, float(B[0]))]
         else:
-            wells = wi.tolist()
+            bounds = wi.tolist()
             i_min_list = i_min.tolist()
-            self.wells = tuple((lo, hi, im) for (lo, hi), im in zip(wells, i_min_list))
+            self.wells = tuple((lo, hi, im) for lo, hi, im in wells.tolist())
+            self.regions = tuple((lo, hi, im) for (lo, hi, _), im in zip(bounds, i_min_list))
             self._single = False
-            self._sizes = [hi - lo for lo, hi in wells]
-            self._ramps = [(hs[lo:hi], cum[:, lo + w:hi + w + 1]) for w, (lo, hi) in enumerate(wells)]
-            self._orders = [order[lo:hi] for lo, hi in wells] if general else None
+            self._sizes = [hi - lo for lo, hi, _ in bounds]
+            self._offsets = [o for _, _, o in bounds]
+            self._ramps = [(hs[o:o + m], cum[:, o + w:o + m + w + 1])
+                           for w, (o, m) in enumerate(zip(self._offsets, self._sizes))]
+            self._orders = [order[o:o + m] for o, m in zip(self._offsets, self._sizes)] if general else None
             self._hertz = [self._fallback(im, b) for im, b in zip(i_min_list, B.tolist())]
         self._hmin = wf[:, K.HMIN]
         self._logA0 = wf[:, K.LOGA0]
@@ -167,12 +190,12 @@ class AnalynContact:
         self._kdata = (mode, wi, wf, hs, cum, order, c, h_rel, self._dt, self.min_strips, self.E_star, K.TABLES)
 
     def _per_strip(self, values: np.ndarray) -> np.ndarray:
-        """Per-well values (along the last axis) repeated over each well's strips; one well: as
-        they are, to broadcast (the same values, without the copy)."""
+        """Per-region values (along the last axis) repeated over each region's strips; one region:
+        as they are, to broadcast (the same values, without the copy)."""
         return values if self._single else np.repeat(values, self._sizes, axis=-1)
 
     def _fallback(self, im: int, B: float) -> HertzContact | None:
-        """The Hertz contact of the well with its minimum at strip im, from the local curvatures
+        """The Hertz contact of the region with its minimum at strip im, from the local curvatures
         there (B: ``geom.lateral_curvature_at_min(im)``); None where h is not convex there or the
         curvatures are too extreme for Hertz."""
         if not B > 0.0:
@@ -184,15 +207,18 @@ class AnalynContact:
 
     # ------------------------------------------------------------ the model
     def _state(self, delta: np.ndarray, full: bool = False):
-        """Per-well quantities for approaches ``delta`` (1-D): the force (nd, nw), or with ``full``
-        a dict of what :meth:`patch` needs."""
+        """Per-region quantities for approaches ``delta`` (1-D): the force (nd, n_regions), or with
+        ``full`` a dict of what :meth:`patch` needs. A region counts (``pos``) where the approach
+        exceeds its bottom and it is one region at that approach (``levels``)."""
         if not full and accel.enabled():
             from . import _kernels
             return _kernels.well_forces(np.ascontiguousarray(delta), *self._kernel_data())
         d = delta[:, None] - self._hmin                      # (nd, nw) penetration depth
         pos = d > 0.0
+        if not self._single:
+            pos &= (delta[:, None] > self.levels[:, 0]) & (delta[:, None] <= self.levels[:, 1])
         dc = np.where(pos, d, 1.0)                           # (entries without penetration are masked out)
-        S = self._ramp_sums(d, 1)[0]                         # interpenetration area per well
+        S = self._ramp_sums(d, 1)[0]                         # interpenetration area per region
         # area-equivalent lateral curvature: int (d - B t^2)_+ dt = 4/3 d^1.5 / sqrt(B)
         inv_root_B = np.maximum(S, _TINY) * 0.75 / (dc * np.sqrt(dc))
         L0 = self._logA0 + 2.0 * np.log(inv_root_B)         # log of the curvature ratio A0 / B_eq
@@ -223,10 +249,10 @@ class AnalynContact:
                     use_hertz=pos & (strips < self.min_strips) & self._has_hertz)
 
     def _ramp_sums(self, x: np.ndarray, m: int) -> np.ndarray:
-        """``sum_t (x - h_rel(t))_+ v(t) dt`` over each well for levels ``x`` (nd, nw) above the
-        wells' bottoms and the first m strip weights v of ``_ramp_table``; shape (m, nd, nw).
+        """``sum_t (x - h_rel(t))_+ v(t) dt`` over each region for levels ``x`` (nd, nw) above the
+        regions' bottoms and the first m strip weights v of ``_ramp_table``; shape (m, nd, nw).
 
-        With h sorted in the well, the strips below level x are the first k, so each sum is
+        With h sorted in the region, the strips below level x are the first k, so each sum is
         ``x V[k] - HV[k]`` from prefix sums: O(log n) per level instead of a pass over the strips.
         """
         parts = []
@@ -237,21 +263,22 @@ class AnalynContact:
         return parts[0][..., None] if self._single else np.stack(parts, axis=-1)
 
     def _reduced_penetration(self, ed: np.ndarray) -> np.ndarray:
-        """``g = (eps_y d - h_rel)_+`` per strip, (nd, n_strips), for reduced depths ``ed`` (nd, nw)."""
+        """``g = (eps_y d - h_rel)_+`` per strip of each region (the regions' strips one after the
+        other, as ``_h_rel``), for reduced depths ``ed`` (nd, nw)."""
         g = self._per_strip(ed) - self._h_rel
         return np.maximum(g, 0.0, out=g)
 
     def _contact_sums(self, ed: np.ndarray, L0: np.ndarray) -> np.ndarray:
-        """``sum_t g(t) eps_x(r_t) F(r_t) dt`` over each well, (nd, nw), for reduced depths ``ed`` and
-        ``L0 = log(A0/B_eq)`` (nd, nw): the per-strip factors only on the strips in contact, which in
-        the well's sorted order are the first k at each approach."""
+        """``sum_t g(t) eps_x(r_t) F(r_t) dt`` over each region, (nd, nw), for reduced depths ``ed``
+        and ``L0 = log(A0/B_eq)`` (nd, nw): the per-strip factors only on the strips in contact,
+        which in the region's sorted order are the first k at each approach."""
         nd = ed.shape[0]
         out = np.empty(ed.shape)
-        for w, ((lo, _, _), (hs, _), order) in enumerate(zip(self.wells, self._ramps, self._orders)):
+        for w, (off, (hs, _), order) in enumerate(zip(self._offsets, self._ramps, self._orders)):
             x = ed[:, w]
             k = hs.searchsorted(x)
             row = np.repeat(np.arange(nd), k)
-            strip = order[np.arange(row.size) - np.repeat(np.cumsum(k) - k, k)] + lo
+            strip = order[np.arange(row.size) - np.repeat(np.cumsum(k) - k, k)] + off
             eps_x, F = longitudinal_factors(self._c[strip] + L0[row, w])
             g = x[row] - self._h_rel[strip]
             out[:, w] = np.bincount(row, weights=g * eps_x * F, minlength=nd)
@@ -267,7 +294,8 @@ class AnalynContact:
         return float(total[0]) if arr.ndim == 0 else total.reshape(arr.shape)
 
     def region_forces(self, delta) -> np.ndarray:
-        """Force (N) of each well separately, shape ``(len(delta), n_wells)``."""
+        """Force (N) of each region separately, shape ``(len(delta), len(regions))``: 0 where the
+        approach does not reach a region's bottom or the region is not one at that approach."""
         arr = np.atleast_1d(check_real_array("delta", delta)).reshape(-1)
         return self._state(arr)
 
@@ -302,11 +330,11 @@ class AnalynContact:
         ``normal_force_N`` is the blended force of :meth:`force`.
         """
         delta = check_real("delta", delta)
-        st, wells = self._contact_strips(delta)
+        st, contacts = self._contact_strips(delta)
         ts, aa, pp, ww, regions, methods = [], [], [], [], [], []
         # interpenetration reaching the end of the samples: the equivalent curvature, so the patch, is cut off
         edge = bool(delta > self._h[0] or delta > self._h[-1])
-        for w, t, a, p0, width, idx, hertz_edges in wells:
+        for w, t, a, p0, width, idx, hertz_edges in contacts:
             ts.append(t); aa.append(a); pp.append(p0); ww.append(np.full(a.size, width))
             if idx is None:
                 regions.append(hertz_edges)
@@ -329,25 +357,27 @@ class AnalynContact:
         if accel.enabled():
             from . import _kernels
             return _kernels.peak_and_area(delta, self._A, *self._kernel_data())
-        st, wells = self._contact_strips(delta)
-        p_max = max((float(p0.max()) for _, _, _, p0, _, _, _ in wells if p0.size), default=0.0)
-        area = sum(float(np.sum(2.0 * a * width)) for _, _, a, _, width, _, _ in wells)
+        st, contacts = self._contact_strips(delta)
+        p_max = max((float(p0.max()) for _, _, _, p0, _, _, _ in contacts if p0.size), default=0.0)
+        area = sum(float(np.sum(2.0 * a * width)) for _, _, a, _, width, _, _ in contacts)
         return float(st["force"].sum()), p_max, area
 
     def _kernel_data(self) -> tuple:
-        """The arguments of the ``_kernels`` functions that follow the approach (and A): the wells'
+        """The arguments of the ``_kernels`` functions that follow the approach (and A): the regions'
         tables concatenated, their bounds and scalars (see there). ``_kernels`` is imported where
         used: it imports this module's constants."""
         if self._kdata is None:
             from . import _kernels as K
             mode = K.UNIFORM if self._uniform_A else K.TAYLOR if self._taylor_A else K.GENERAL
-            wf = np.zeros((len(self.wells), 7))
+            wf = np.zeros((len(self.regions), K.N_COLUMNS))
             wf[:, K.HMIN], wf[:, K.LOGA0], wf[:, K.KAPPA] = self._hmin, self._logA0, self._kappa
             wf[:, K.HAS_HERTZ] = self._has_hertz
+            wf[:, K.LEVEL_LO], wf[:, K.LEVEL_HI] = self.levels[:, 0], self.levels[:, 1]
             for w, hz in enumerate(self._hertz):
                 if hz is not None:
                     wf[w, K.ALPHA], wf[w, K.M1], wf[w, K.MAJOR_X] = hz._alpha, hz.m1, hz.major_along_x
-            wi = np.array([(lo, hi) for lo, hi, _ in self.wells], dtype=np.int64)
+            wi = np.array([(lo, hi, off) for (lo, hi, _), off in zip(self.regions, self._offsets)],
+                          dtype=np.int64)
             if self._single:
                 hs, cum = self._ramps[0]
             else:
@@ -359,40 +389,41 @@ class AnalynContact:
         return self._kdata
 
     def _contact_strips(self, delta: float):
-        """The state of :meth:`_state` at one approach and the strips of each well in contact,
-        ``(well, t, a, p0, width, idx, hertz_edges)``: strip centres, half-lengths, peak pressures
-        and their common width; for an ANALYN well its strip indices ``idx`` (hertz_edges None),
-        for a Hertz-fallback well its drawn ellipse and lateral edges (idx None)."""
+        """The state of :meth:`_state` at one approach and the strips of each region in contact,
+        ``(region, t, a, p0, width, idx, hertz_edges)``: strip centres, half-lengths, peak pressures
+        and their common width; for an ANALYN region its strip indices ``idx`` (hertz_edges None),
+        for a Hertz-fallback region its drawn ellipse and lateral edges (idx None)."""
         st = {k: v[0] for k, v in self._state(np.array([delta]), full=True).items()}
         g = self._reduced_penetration(st["ed"][None])[0]
-        wells = []
-        for w, (lo, hi, _) in enumerate(self.wells):
+        contacts = []
+        for w, ((lo, hi, _), off) in enumerate(zip(self.regions, self._offsets)):
             if not st["pos"][w]:
                 continue
             if st["use_hertz"][w]:
                 t, a, p0, width, edges = self._hertz_strips(w, float(st["force"][w]))
-                wells.append((w, t, a, p0, width, None, edges))
+                contacts.append((w, t, a, p0, width, None, edges))
                 continue
-            idx = np.flatnonzero(g[lo:hi] > 0.0) + lo         # strips in contact
-            a, p0 = self._strip_pressure(idx, g[idx], st["L0"][w], st["eps_y"][w])
-            wells.append((w, self.geom.t[idx], a, p0, self._dt, idx, None))
-        return st, wells
+            k = np.flatnonzero(g[off:off + hi - lo] > 0.0)   # the region's strips in contact
+            a, p0 = self._strip_pressure(k + lo, k + off, g[k + off], st["L0"][w], st["eps_y"][w])
+            contacts.append((w, self.geom.t[k + lo], a, p0, self._dt, k + lo, None))
+        return st, contacts
 
-    def _strip_pressure(self, idx: np.ndarray, g: np.ndarray, L0: float, eps_y: float):
-        """Half-lengths ``a(t)`` and peak pressures ``p0(t)`` of strips ``idx`` of one well with
-        reduced penetrations g, for the well's ``L0 = log(A0/B_eq)`` and ``eps_y``."""
+    def _strip_pressure(self, idx: np.ndarray, entry: np.ndarray, g: np.ndarray, L0: float, eps_y: float):
+        """Half-lengths ``a(t)`` and peak pressures ``p0(t)`` of strips ``idx`` of one region (at
+        ``entry`` in its per-region arrays) with reduced penetrations g, for the region's
+        ``L0 = log(A0/B_eq)`` and ``eps_y``."""
         A = self._A[idx]
-        eps_x, F = longitudinal_factors(self._c[idx] + L0)  # local ratio A(t)/B_eq
+        eps_x, F = longitudinal_factors(self._c[entry] + L0)  # local ratio A(t)/B_eq
         a = np.sqrt(g / A * eps_x / eps_y)
         return a, F * self.E_star * A * a
 
     def _edges(self, i0: int, i1: int, w: int, ed: float):
-        """Lateral edges of the strip run ``[i0, i1)`` of well w by linear interpolation of g."""
+        """Lateral edges of the strip run ``[i0, i1)`` of region w by linear interpolation of g."""
         t, dt, n = self.geom.t, self._dt, self.geom.n
         h, hmin = self._h, self._hmin[w]
-        g = lambda i: ed - (h[i] - hmin)  # reduced penetration, extended past the well
+        g = lambda i: ed - (h[i] - hmin)  # reduced penetration, extended past the region
         cut = False
-        # a neighbour still penetrating belongs to the next well (flooded ridge): split midway
+        # a neighbour past the region's crest still penetrating belongs to the next region: split midway
         if i0 == 0:
             t_lo, cut = t[0] - 0.5 * dt, True
         elif g(i0 - 1) > 0.0:
@@ -408,7 +439,7 @@ class AnalynContact:
         return float(t_lo), float(t_hi), cut
 
     def _hertz_strips(self, w: int, N: float):
-        """The Hertz-fallback ellipse of well w at force N, centred on its minimum, drawn on fine
+        """The Hertz-fallback ellipse of region w at force N, centred on its minimum, drawn on fine
         strips: centres, half-lengths, peak pressures, strip width and the lateral edges."""
         hz = self._hertz[w]
         a, b = hz.semi_axes(N)
@@ -502,3 +533,31 @@ def _find_wells(h: np.ndarray, min_prominence: float):
         lo, hi = bounds[j], bounds[j + 1]
         wells.append((lo, hi, lo + int(np.argmin(h[lo:hi]))))
     return tuple(wells)
+
+
+def _regions(h: np.ndarray, wells: tuple):
+    """The interpenetration regions the wells can form, ``((lo, hi_exclusive, i_min), ...)``, and
+    ``levels`` (n_regions, 2): region r is one connected region for the approaches
+    ``levels[r, 0] < delta <= levels[r, 1]``.
+
+    Two neighbouring regions become one where the approach floods the crest between them
+    (``delta > h[crest]``, the crest being the last strip before the cut of ``_find_wells``).
+    The crests are flooded from the lowest up (ties: from the left), each flood making the
+    union of the two regions it separates. The wells come first, in their order, then the
+    unions in the order they are made: one region per well and per crest.
+    """
+    if len(wells) == 1:
+        return wells, np.array([[-np.inf, np.inf]])
+    crests = [float(h[lo - 1]) for lo, _, _ in wells[1:]]
+    regions = list(wells)
+    levels = [[-np.inf, np.inf] for _ in wells]
+    group = list(range(len(wells)))  # the region each well belongs to once the crests so far are flooded
+    for k in sorted(range(len(crests)), key=crests.__getitem__):
+        left, right = group[k], group[k + 1]
+        lo, hi = regions[left][0], regions[right][1]
+        levels[left][1] = levels[right][1] = crests[k]
+        new = len(regions)
+        regions.append((lo, hi, lo + int(np.argmin(h[lo:hi]))))
+        levels.append([crests[k], np.inf])
+        group = [new if g in (left, right) else g for g in group]
+    return tuple(regions), np.array(levels)
