@@ -7,7 +7,8 @@ agree to rounding (transcendental functions and sums may differ in the last bits
 
 Data layout (``AnalynContact._kernel_data``): the regions' (``AnalynContact.regions``)
 strips one after the other, region w's ``m = hi - lo`` strips ``lo..hi-1`` at entries
-``off..off+m-1`` (``wi[w] = lo, hi, off``; one region: all strips, off 0) of ``h_rel``, ``c``
+``off..off+m-1`` (``wi[w]``: lo, hi, off, and the tree of ``_regions``: parent, left and right
+region; one region: all strips, off 0) of ``h_rel``, ``c``
 and of their sorted tables of ``_ramp_table``, ``hs`` (total,) and ``cum`` (rows, total +
 n_regions), region w's part being ``hs[off:off + m]`` and ``cum[:, off + w:off + m + w + 1]``;
 ``order`` (total,) the sorted order within each region (general branch only, else empty);
@@ -29,10 +30,13 @@ _EPS_X, _EPS_Y, _F, _QT, _QT1, _QT2 = 1, 2, 3, 4, 5, 6
 #: branches of the longitudinal factor (``AnalynContact._state``)
 UNIFORM, TAYLOR, GENERAL = 0, 1, 2
 #: columns of the per-region scalars wf: bottom of h, log A0, Hertz approach coefficient kappa,
-#: has a Hertz fallback (1/0), the fallback's alpha, m1 and major-along-x (1/0), and the
-#: approaches between which it is one region (``AnalynContact.levels``)
-HMIN, LOGA0, KAPPA, HAS_HERTZ, ALPHA, M1, MAJOR_X, LEVEL_LO, LEVEL_HI = range(9)
+#: has a Hertz fallback (1/0), the fallback's alpha, m1 and major-along-x (1/0), and the crest
+#: and flood depth of a union's merge (``_regions``)
+HMIN, LOGA0, KAPPA, HAS_HERTZ, ALPHA, M1, MAJOR_X, CREST, MERGE_DEPTH = range(9)
 N_COLUMNS = 9
+#: columns of the per-region integers wi: strips lo..hi-1, entry offset, the union it goes into,
+#: the two regions a union is made of (-1: none)
+LO, HI, OFF, PARENT, LEFT, RIGHT = range(6)
 
 
 # (the helpers index the tables in place: array views inside a kernel cost reference counting)
@@ -114,21 +118,32 @@ def _general_sum(x, L0, jl, off, end, hs, order, c, h_rel, T):
 
 
 @kernel
-def _in_contact(delta, w, wf):
-    """``_state``'s ``pos``: the approach exceeds region w's bottom and it is one region there."""
-    return delta - wf[w, HMIN] > 0.0 and delta > wf[w, LEVEL_LO] and delta <= wf[w, LEVEL_HI]
+def _weights(delta, wi, wf, weight, merged):
+    """``AnalynContact._weights`` at one approach, into ``weight`` and ``merged`` (n_regions,)."""
+    nr = wi.shape[0]
+    for r in range(nr):
+        if wi[r, LEFT] < 0:
+            merged[r] = 1.0
+        else:
+            x = (delta - wf[r, CREST]) / max(wf[r, MERGE_DEPTH], _TINY)
+            merged[r] = min(max(x, 0.0), 1.0)
+    for r in range(nr - 1, -1, -1):  # weight holds the product over the unions above, first
+        up = wi[r, PARENT]
+        weight[r] = 1.0 if up < 0 else weight[up] * (1.0 - merged[up])
+    for r in range(nr):
+        weight[r] = merged[r] * weight[r]
 
 
 @kernel
 def _well_state(delta, w, guess, mode, wi, wf, hs, cum, order, c, h_rel, dt, min_strips, E_star, T):
     """``(force, eps_y, ed, L0, strips, cell of L0)`` of region w at approach delta as ``_state``
-    computes them (guess: a first guess of the cell); force 0 where it is not in contact
-    (``_in_contact``; the other values are then unused)."""
-    if not _in_contact(delta, w, wf):
-        return 0.0, 1.0, 0.0, 0.0, 0.0, guess
+    computes them (guess: a first guess of the cell), its own force (before its weight); force 0
+    at or below the region's bottom (the other values are then unused)."""
     d = delta - wf[w, HMIN]
-    off = wi[w, 2]
-    end = off + wi[w, 1] - wi[w, 0]
+    if not d > 0.0:
+        return 0.0, 1.0, 0.0, 0.0, 0.0, guess
+    off = wi[w, OFF]
+    end = off + wi[w, HI] - wi[w, LO]
     k = off + w + _count_below(hs, off, end, d)  # the ramp sums x V[k] - HV[k] of _ramp_sums
     inv_root_B = max(d * cum[0, k] - cum[1, k], _TINY) * 0.75 / (d * math.sqrt(d))
     L0 = wf[w, LOGA0] + 2.0 * math.log(inv_root_B)
@@ -156,14 +171,19 @@ def _well_state(delta, w, guess, mode, wi, wf, hs, cum, order, c, h_rel, dt, min
 
 @kernel
 def well_forces(delta, mode, wi, wf, hs, cum, order, c, h_rel, dt, min_strips, E_star, T):
-    """Force of each region at each approach, (len(delta), n_regions): ``_state(delta)``."""
+    """Weighted force of each region at each approach, (len(delta), n_regions): ``_state(delta)``."""
     nw = wi.shape[0]
     out = np.empty((delta.size, nw))
     cells = np.zeros(nw, dtype=np.int64)  # each region's last cell: the next approach's first guess
+    weight, merged = np.empty(nw), np.empty(nw)
     for i in range(delta.size):
+        if nw > 1:
+            _weights(delta[i], wi, wf, weight, merged)
         for w in range(nw):
             out[i, w], _, _, _, _, cells[w] = _well_state(delta[i], w, cells[w], mode, wi, wf, hs, cum, order,
                                                           c, h_rel, dt, min_strips, E_star, T)
+            if nw > 1:
+                out[i, w] = out[i, w] * weight[w]
     return out
 
 
@@ -171,21 +191,25 @@ def well_forces(delta, mode, wi, wf, hs, cum, order, c, h_rel, dt, min_strips, E
 def peak_and_area(delta, A, mode, wi, wf, hs, cum, order, c, h_rel, dt, min_strips, E_star, T):
     """``(force, max pressure, area)`` of the strips ``_contact_strips`` gives at one approach
     (A: the strips' longitudinal curvatures): a region's own strips in contact, or its
-    Hertz-fallback ellipse below min_strips strips."""
-    force, p_max, area = 0.0, 0.0, 0.0
-    for w in range(wi.shape[0]):
+    Hertz-fallback ellipse below min_strips strips; several regions blended by their weights
+    as ``AnalynContact.peak_and_area`` blends them."""
+    nw = wi.shape[0]
+    weight, merged = np.ones(nw), np.ones(nw)
+    if nw > 1:
+        _weights(delta, wi, wf, weight, merged)
+    forces, peak, areas = np.zeros(nw), np.zeros(nw), np.zeros(nw)
+    for w in range(nw):
         f, eps_y, ed, L0, strips, jl = _well_state(delta, w, T.shape[1] // 2, mode, wi, wf, hs, cum, order, c,
                                                    h_rel, dt, min_strips, E_star, T)
-        force += f
-        if not _in_contact(delta, w, wf):
+        forces[w] = f
+        if not delta - wf[w, HMIN] > 0.0 or not weight[w] > 0.0:
             continue
-        well_area = 0.0
+        p_max, well_area = 0.0, 0.0
         if strips < min_strips and wf[w, HAS_HERTZ] != 0.0:
-            p, well_area = _hertz_peak_and_area(f, wf[w, ALPHA], wf[w, M1], wf[w, MAJOR_X] != 0.0)
-            p_max = max(p_max, p)
+            p_max, well_area = _hertz_peak_and_area(f, wf[w, ALPHA], wf[w, M1], wf[w, MAJOR_X] != 0.0)
         else:
-            shift = wi[w, 2] - wi[w, 0]  # strip i is entry i + shift of the region's arrays
-            for i in range(wi[w, 0], wi[w, 1]):
+            shift = wi[w, OFF] - wi[w, LO]  # strip i is entry i + shift of the region's arrays
+            for i in range(wi[w, LO], wi[w, HI]):
                 g = ed - h_rel[i + shift]
                 if g > 0.0:
                     L = c[i + shift] + L0
@@ -194,8 +218,18 @@ def peak_and_area(delta, A, mode, wi, wf, hs, cum, order, c, h_rel, dt, min_stri
                     a = math.sqrt(g / A[i] * eps_x / eps_y)
                     p_max = max(p_max, F * E_star * A[i] * a)
                     well_area += 2.0 * a * dt
-        area += well_area
-    return force, p_max, area
+        peak[w], areas[w] = p_max, well_area
+    if nw == 1:
+        return forces[0], peak[0], areas[0]
+    force, area = 0.0, 0.0
+    for w in range(nw):
+        force += forces[w] * weight[w]
+        area += areas[w] * weight[w]
+        left, right = wi[w, LEFT], wi[w, RIGHT]
+        if left >= 0:
+            m = merged[w]
+            peak[w] = m * peak[w] + (1.0 - m) * max(peak[left], peak[right])
+    return force, peak[nw - 1], area
 
 
 @kernel
@@ -349,40 +383,43 @@ def find_wells(h, min_prominence):
 
 
 @kernel
-def regions(h, wi, i_min):
-    """``_regions`` of the wells ``(wi, i_min)`` of :func:`find_wells`: the regions' bounds and
-    entry offsets (n_regions, 3: lo, hi, off), minima (n_regions,) and levels (n_regions, 2)."""
-    nw = wi.shape[0]
+def regions(h, wells, i_min, ratio):
+    """``_regions`` of the wells ``(wells, i_min)`` of :func:`find_wells`: the regions' integers
+    (n_regions, 6: lo, hi, off, parent, left, right; off the entry offset of the kernels'
+    layout), minima (n_regions,), crests and merge depths (n_regions,)."""
+    nw = wells.shape[0]
     nr = 2 * nw - 1
-    out = np.empty((nr, 3), dtype=np.int64)
+    out = np.full((nr, 6), -1, dtype=np.int64)
     mins = np.empty(nr, dtype=np.int64)
-    levels = np.empty((nr, 2))
+    crest = np.full(nr, -np.inf)
+    depth = np.zeros(nr)
     for w in range(nw):
-        out[w, 0], out[w, 1] = wi[w, 0], wi[w, 1]
+        out[w, LO], out[w, HI] = wells[w, 0], wells[w, 1]
         mins[w] = i_min[w]
-        levels[w, 0], levels[w, 1] = -np.inf, np.inf
     crests = np.empty(nw - 1)
     for k in range(nw - 1):
-        crests[k] = h[wi[k + 1, 0] - 1]
+        crests[k] = h[wells[k + 1, 0] - 1]
     group = np.arange(nw)
     new = nw
     for k in stable_argsort(crests):  # as sorted(): stable, so ties from the left
         left, right = group[k], group[k + 1]
-        lo, hi = out[left, 0], out[right, 1]
-        levels[left, 1] = crests[k]
-        levels[right, 1] = crests[k]
-        out[new, 0], out[new, 1] = lo, hi
+        lo, hi = out[left, LO], out[right, HI]
+        out[new, LO], out[new, HI] = lo, hi
+        out[new, LEFT], out[new, RIGHT] = left, right
+        out[left, PARENT] = new
+        out[right, PARENT] = new
         mins[new] = _segment_argmin(h, lo, hi)
-        levels[new, 0], levels[new, 1] = crests[k], np.inf
+        crest[new] = crests[k]
+        depth[new] = ratio * (crests[k] - max(h[mins[left]], h[mins[right]]))
         for j in range(nw):
             if group[j] == left or group[j] == right:
                 group[j] = new
         new += 1
     off = 0
     for r in range(nr):
-        out[r, 2] = off
-        off += out[r, 1] - out[r, 0]
-    return out, mins, levels
+        out[r, OFF] = off
+        off += out[r, HI] - out[r, LO]
+    return out, mins, crest, depth
 
 
 @kernel
@@ -422,11 +459,11 @@ def _quadratic_at(t, h, i, points):
 
 
 @kernel
-def setup(h, t, A, logA, dt, min_prominence, taylor_limit):
+def setup(h, t, A, logA, dt, min_prominence, taylor_limit, merge_ratio):
     """Everything ``AnalynContact.__init__`` derives from the separation field, in the packed
     layout of the kernels above: ``(mode, wells, wi, i_min, wf, hs, cum, order, c, h_rel, B)``
-    with wells (n_wells, 3: lo, hi, i_min), the regions' bounds wi and minima i_min of
-    :func:`regions`, wf's HMIN, LOGA0 and LEVEL columns filled (the Hertz ones zero) and B the
+    with wells (n_wells, 3: lo, hi, i_min), the regions' integers wi and minima i_min of
+    :func:`regions`, wf's HMIN, LOGA0, CREST and MERGE_DEPTH filled (the Hertz ones zero) and B the
     lateral curvature of h at each region's minimum (``lateral_curvature_at_min``). logA is
     ``np.log(A)`` (numpy's logarithm: the same values as the numpy path)."""
     n = h.size
@@ -435,9 +472,9 @@ def setup(h, t, A, logA, dt, min_prominence, taylor_limit):
     wells = np.empty((nw0, 3), dtype=np.int64)
     for w in range(nw0):
         wells[w, 0], wells[w, 1], wells[w, 2] = well_bounds[w, 0], well_bounds[w, 1], well_min[w]
-    wi, i_min, levels = regions(h, well_bounds, well_min)
+    wi, i_min, crest, depth = regions(h, well_bounds, well_min, merge_ratio)
     nw = wi.shape[0]
-    total = wi[nw - 1, 2] + wi[nw - 1, 1] - wi[nw - 1, 0]
+    total = wi[nw - 1, OFF] + wi[nw - 1, HI] - wi[nw - 1, LO]
     wf = np.zeros((nw, N_COLUMNS))
     h_rel = np.empty(total)
     c = np.empty(total)
@@ -446,9 +483,9 @@ def setup(h, t, A, logA, dt, min_prominence, taylor_limit):
     for w in range(nw):
         hmin, logA0 = h[i_min[w]], logA[i_min[w]]
         wf[w, HMIN], wf[w, LOGA0] = hmin, logA0
-        wf[w, LEVEL_LO], wf[w, LEVEL_HI] = levels[w, 0], levels[w, 1]
-        shift = wi[w, 2] - wi[w, 0]
-        for i in range(wi[w, 0], wi[w, 1]):
+        wf[w, CREST], wf[w, MERGE_DEPTH] = crest[w], depth[w]
+        shift = wi[w, OFF] - wi[w, LO]
+        for i in range(wi[w, LO], wi[w, HI]):
             h_rel[i + shift] = h[i] - hmin
             c[i + shift] = logA[i] - logA0
             c_max = max(c_max, abs(c[i + shift]))
@@ -460,8 +497,8 @@ def setup(h, t, A, logA, dt, min_prominence, taylor_limit):
     cum = np.empty((rows, total + nw))
     order = np.empty(total if mode == GENERAL else 0, dtype=np.intp)
     for w in range(nw):
-        off = wi[w, 2]
-        m = wi[w, 1] - wi[w, 0]
+        off = wi[w, OFF]
+        m = wi[w, HI] - wi[w, LO]
         o = stable_argsort(h_rel[off:off + m])  # as _ramp_table's
         if mode == GENERAL:
             order[off:off + m] = o

@@ -31,20 +31,26 @@ at approach ``delta`` (all lengths mm):
    it is the 2-D line-contact law). For ``h = B t^2`` this is the Hertz
    ``p0 sqrt(1 - t^2/b^2)``; strip force ``pi/2 p0(t) a(t)``.
 
-Regions. A region is a connected set of strips in interpenetration at the approach, as
-ANALYN treats them: separate regions are separate contacts whose forces add, one region is
-one contact however its separation field is shaped. The strips are split into wells at the
-ridges (local maxima) of h (a ridge lower than ``min_prominence_mm`` above the shallower
-well's bottom is a ripple, not a ridge); neighbouring wells are one region once the approach
-floods the crest between them (``delta > crest``). The regions every approach can form (the
-wells, and their unions as the approach floods the crests, lowest first) are set up once,
-each with the approaches at which it is one connected region. So what a contact gives does
-not depend on ridges its approach floods, however high they are: a ridge of 1e-4 mm under
-an approach of 0.06 mm, present in one section and not in the next, changes nothing. The
-force law steps where an approach floods a real ridge (two patches merge into one, the
-region's equivalent curvature jumps with its area); the step is of the order of the
-shallower patch's share of the interpenetration area, nil for a ridge that barely rises
-above the shallower well's bottom.
+Regions. ANALYN treats each connected region of interpenetration as one contact:
+separate regions are separate contacts whose forces add. The strips are split into
+wells at the ridges (local maxima) of h; a ridge lower than ``min_prominence_mm`` above
+the shallower well's bottom is a ripple, not a ridge. Neighbouring wells become one
+region when the approach floods the crest between them, as it does when the ridge between
+two wells vanishes (a ridge of 1e-4 mm under an approach of 0.06 mm, present in one section
+and not in the next). Evaluated as one region at once, the force would step at the flood
+point (the equivalent curvature jumps with the interpenetration area: by a third or more
+for two similar wells); evaluated as two wells however deeply flooded, the result would
+jump where a ridge appears or vanishes under the approach (the split cuts one contact in
+two). So the merge is gradual: at the flood point the wells are separate, once the approach
+floods the crest by ``MERGE_FLOOD_RATIO`` times the ridge's prominence (its height above
+the shallower bottom) they are one region, and between the two the forces (and peak
+pressure and area) are blended linearly from the wells' to the region's. The force law
+is continuous in the approach and in the geometry: a ridge that vanishes under the
+approach has flooded deeper than the ratio and changes nothing. Where the region carries
+much less than its wells did (two similar lobes) the blend can let the force dip by about
+1 % over the blend; ``load_sharing.ForceLaw`` tabulates its running maximum. The regions
+every approach can form (the wells, and their unions as the crests flood, lowest first)
+are set up once, as a binary tree.
 
 Hertz fallback. Where a region's reduced patch spans fewer than ``min_strips``
 strips the strip sums are too coarse; that region then uses Hertz with its
@@ -72,6 +78,10 @@ from .patch import ContactPatch
 MIN_STRIPS = 5
 #: default height (mm) a ridge of h must rise above the shallower well to split wells
 MIN_PROMINENCE_MM = 1e-4
+#: two wells are one region once the approach floods the crest between them by this many times
+#: the ridge's prominence (a ridge that low under the approach is an undulation of one contact);
+#: from the flood point to there their forces blend into the region's
+MERGE_FLOOD_RATIO = 4.0
 #: strips used to draw a Hertz-fallback region in a patch
 _FALLBACK_STRIPS = 41
 _TINY = 1e-300
@@ -87,9 +97,9 @@ class AnalynContact:
     min_strips : below this many strips in contact a region falls back to Hertz
     min_prominence_mm : smallest ridge of h that separates two wells (lower ones are ripples)
 
-    ``wells`` are the wells of h, ``regions`` the interpenetration regions they can form
-    (``(lo, hi_exclusive, i_min)`` strip ranges, the wells first) and ``levels`` (one row per
-    region) the approaches ``levels[r, 0] < delta <= levels[r, 1]`` at which region r is one.
+    ``wells`` are the wells of h, ``regions`` the interpenetration regions they can form,
+    ``(lo, hi_exclusive, i_min)`` strip ranges: the wells first, then their unions, the last
+    one all of them (see ``_regions``).
     """
 
     def __init__(self, geom: LocalGeometry, E: float = 206000.0, nu: float = 0.3,
@@ -115,7 +125,8 @@ class AnalynContact:
             return
         self._kdata = None  # the numba kernels' view of the tables, built on their first use
         self.wells = _find_wells(h, prominence)  # ((lo, hi_exclusive, i_min), ...)
-        self.regions, self.levels = _regions(h, self.wells)
+        self.regions, self._crest, self._merge_depth, self._parent, self._children = _regions(
+            h, self.wells, MERGE_FLOOD_RATIO)
         self._single = len(self.regions) == 1
         self._sizes = [hi - lo for lo, hi, _ in self.regions]
         # the regions' strips one after the other (regions overlap: a union holds its wells' strips)
@@ -150,9 +161,10 @@ class AnalynContact:
         K = _kernels_module()
         t = geom.t
         mode, wells, wi, i_min, wf, hs, cum, order, c, h_rel, B = K.setup(
-            self._h, t, self._A, np.log(self._A), self._dt, prominence, TAYLOR_LOG_A_LIMIT)
+            self._h, t, self._A, np.log(self._A), self._dt, prominence, TAYLOR_LOG_A_LIMIT, MERGE_FLOOD_RATIO)
         general = mode == K.GENERAL
-        self.levels = wf[:, K.LEVEL_LO:K.LEVEL_HI + 1]
+        self._crest, self._merge_depth = wf[:, K.CREST], wf[:, K.MERGE_DEPTH]
+        self._parent, self._children = wi[:, K.PARENT], wi[:, K.LEFT:K.RIGHT + 1]
         if wi.shape[0] == 1:  # the usual single well: its tables are the whole arrays
             im = int(i_min[0])
             self.wells = self.regions = ((0, t.size, im),)
@@ -166,10 +178,10 @@ class AnalynContact:
             bounds = wi.tolist()
             i_min_list = i_min.tolist()
             self.wells = tuple((lo, hi, im) for lo, hi, im in wells.tolist())
-            self.regions = tuple((lo, hi, im) for (lo, hi, _), im in zip(bounds, i_min_list))
+            self.regions = tuple((row[K.LO], row[K.HI], im) for row, im in zip(bounds, i_min_list))
             self._single = False
-            self._sizes = [hi - lo for lo, hi, _ in bounds]
-            self._offsets = [o for _, _, o in bounds]
+            self._sizes = [row[K.HI] - row[K.LO] for row in bounds]
+            self._offsets = [row[K.OFF] for row in bounds]
             self._ramps = [(hs[o:o + m], cum[:, o + w:o + m + w + 1])
                            for w, (o, m) in enumerate(zip(self._offsets, self._sizes))]
             self._orders = [order[o:o + m] for o, m in zip(self._offsets, self._sizes)] if general else None
@@ -207,16 +219,14 @@ class AnalynContact:
 
     # ------------------------------------------------------------ the model
     def _state(self, delta: np.ndarray, full: bool = False):
-        """Per-region quantities for approaches ``delta`` (1-D): the force (nd, n_regions), or with
-        ``full`` a dict of what :meth:`patch` needs. A region counts (``pos``) where the approach
-        exceeds its bottom and it is one region at that approach (``levels``)."""
+        """Per-region quantities for approaches ``delta`` (1-D): each region's share of the force,
+        its force times its weight (nd, n_regions), or with ``full`` a dict of what :meth:`patch`
+        needs (``force`` there is each region's own force, ``weight`` its weight)."""
         if not full and accel.enabled():
             from . import _kernels
             return _kernels.well_forces(np.ascontiguousarray(delta), *self._kernel_data())
         d = delta[:, None] - self._hmin                      # (nd, nw) penetration depth
         pos = d > 0.0
-        if not self._single:
-            pos &= (delta[:, None] > self.levels[:, 0]) & (delta[:, None] <= self.levels[:, 1])
         dc = np.where(pos, d, 1.0)                           # (entries without penetration are masked out)
         S = self._ramp_sums(d, 1)[0]                         # interpenetration area per region
         # area-equivalent lateral curvature: int (d - B t^2)_+ dt = 4/3 d^1.5 / sqrt(B)
@@ -243,10 +253,29 @@ class AnalynContact:
         if w_hertz.any():
             force = force + w_hertz * ((dc / self._kappa) ** 1.5 - force)
         force = np.where(pos, force, 0.0)
+        if self._single:
+            weight = merged = np.ones_like(force)
+        else:
+            weight, merged = self._weights(delta)
+            pos &= weight > 0.0
         if not full:
-            return force
-        return dict(force=force, pos=pos, eps_y=eps_y, ed=ed, L0=L0,
+            return force if self._single else force * weight
+        return dict(force=force, weight=weight, merged=merged, pos=pos, eps_y=eps_y, ed=ed, L0=L0,
                     use_hertz=pos & (strips < self.min_strips) & self._has_hertz)
+
+    def _weights(self, delta: np.ndarray):
+        """``(weight, merged)`` of each region at approaches ``delta`` (1-D), (nd, n_regions):
+        ``merged`` how far a union has merged (0 up to its crest, 1 from ``MERGE_FLOOD_RATIO``
+        prominences above it; a well: 1), and the weight of its force ``merged`` times
+        ``1 - merged`` of each union above it. The weights of the wells a union is made of go
+        to it as it merges: at every approach the strips' weights add up to 1."""
+        x = (delta[:, None] - self._crest) / np.maximum(self._merge_depth, _TINY)
+        merged = np.where(self._children[:, 0] < 0, 1.0, np.minimum(np.maximum(x, 0.0), 1.0))
+        above = np.empty_like(merged)  # product of 1 - merged over the unions above
+        for r in range(len(self.regions) - 1, -1, -1):  # a union comes after its two regions
+            up = self._parent[r]
+            above[:, r] = 1.0 if up < 0 else above[:, up] * (1.0 - merged[:, up])
+        return merged * above, merged
 
     def _ramp_sums(self, x: np.ndarray, m: int) -> np.ndarray:
         """``sum_t (x - h_rel(t))_+ v(t) dt`` over each region for levels ``x`` (nd, nw) above the
@@ -327,10 +356,14 @@ class AnalynContact:
 
         Regions below ``min_strips`` strips are drawn as their Hertz ellipse; in the
         blend zone (up to ``2 min_strips``) the strips are ANALYN's while
-        ``normal_force_N`` is the blended force of :meth:`force`.
+        ``normal_force_N`` is the blended force of :meth:`force`. Wells merging into one
+        region are drawn as the region once it has half merged, as the wells before;
+        ``normal_force_N`` is the blended force (and :meth:`peak_and_area` blends).
         """
         delta = check_real("delta", delta)
         st, contacts = self._contact_strips(delta)
+        drawn = self._drawn(st["merged"])
+        contacts = [cw for cw in contacts if cw[0] in drawn]
         ts, aa, pp, ww, regions, methods = [], [], [], [], [], []
         # interpenetration reaching the end of the samples: the equivalent curvature, so the patch, is cut off
         edge = bool(delta > self._h[0] or delta > self._h[-1])
@@ -346,7 +379,7 @@ class AnalynContact:
                 regions.append((t_lo, t_hi))
                 methods.append("analyn")
         cat = lambda parts: np.concatenate(parts) if parts else np.zeros(0)
-        return ContactPatch(approach_mm=delta, normal_force_N=float(st["force"].sum()),
+        return ContactPatch(approach_mm=delta, normal_force_N=float((st["force"] * st["weight"]).sum()),
                             t_mm=cat(ts), half_length_mm=cat(aa), p0_MPa=cat(pp), strip_width_mm=cat(ww),
                             regions=tuple(regions), methods=tuple(methods), touches_domain_edge=edge)
 
@@ -358,9 +391,37 @@ class AnalynContact:
             from . import _kernels
             return _kernels.peak_and_area(delta, self._A, *self._kernel_data())
         st, contacts = self._contact_strips(delta)
-        p_max = max((float(p0.max()) for _, _, _, p0, _, _, _ in contacts if p0.size), default=0.0)
-        area = sum(float(np.sum(2.0 * a * width)) for _, _, a, _, width, _, _ in contacts)
-        return float(st["force"].sum()), p_max, area
+        if self._single:
+            p_max = max((float(p0.max()) for _, _, _, p0, _, _, _ in contacts if p0.size), default=0.0)
+            area = sum(float(np.sum(2.0 * a * width)) for _, _, a, _, width, _, _ in contacts)
+            return float(st["force"].sum()), p_max, area
+        n = len(self.regions)
+        peak, areas = [0.0] * n, [0.0] * n
+        for w, _, a, p0, width, _, _ in contacts:
+            peak[w] = float(p0.max()) if p0.size else 0.0
+            areas[w] = float(np.sum(2.0 * a * width))
+        weight, merged = st["weight"], st["merged"]
+        area = 0.0
+        for r in range(n):
+            area += areas[r] * float(weight[r])
+            left, right = self._children[r]
+            if left >= 0:  # a union's peak: blended from its two regions' (their larger) to its own
+                m = float(merged[r])
+                peak[r] = m * peak[r] + (1.0 - m) * max(peak[left], peak[right])
+        return float((st["force"] * weight).sum()), peak[-1], area
+
+    def _drawn(self, merged: np.ndarray) -> set:
+        """The regions :meth:`patch` draws: from the union of all down, a union that has merged
+        at least halfway (``merged``: of :meth:`_weights` at one approach), else its two regions."""
+        out, todo = set(), [len(self.regions) - 1]
+        while todo:
+            r = todo.pop()
+            left, right = self._children[r]
+            if left < 0 or merged[r] >= 0.5:
+                out.add(r)
+            else:
+                todo += [int(left), int(right)]
+        return out
 
     def _kernel_data(self) -> tuple:
         """The arguments of the ``_kernels`` functions that follow the approach (and A): the regions'
@@ -372,12 +433,12 @@ class AnalynContact:
             wf = np.zeros((len(self.regions), K.N_COLUMNS))
             wf[:, K.HMIN], wf[:, K.LOGA0], wf[:, K.KAPPA] = self._hmin, self._logA0, self._kappa
             wf[:, K.HAS_HERTZ] = self._has_hertz
-            wf[:, K.LEVEL_LO], wf[:, K.LEVEL_HI] = self.levels[:, 0], self.levels[:, 1]
+            wf[:, K.CREST], wf[:, K.MERGE_DEPTH] = self._crest, self._merge_depth
             for w, hz in enumerate(self._hertz):
                 if hz is not None:
                     wf[w, K.ALPHA], wf[w, K.M1], wf[w, K.MAJOR_X] = hz._alpha, hz.m1, hz.major_along_x
-            wi = np.array([(lo, hi, off) for (lo, hi, _), off in zip(self.regions, self._offsets)],
-                          dtype=np.int64)
+            wi = np.array([(lo, hi, off, up, left, right) for (lo, hi, _), off, up, (left, right) in
+                           zip(self.regions, self._offsets, self._parent, self._children)], dtype=np.int64)
             if self._single:
                 hs, cum = self._ramps[0]
             else:
@@ -535,29 +596,36 @@ def _find_wells(h: np.ndarray, min_prominence: float):
     return tuple(wells)
 
 
-def _regions(h: np.ndarray, wells: tuple):
-    """The interpenetration regions the wells can form, ``((lo, hi_exclusive, i_min), ...)``, and
-    ``levels`` (n_regions, 2): region r is one connected region for the approaches
-    ``levels[r, 0] < delta <= levels[r, 1]``.
+def _regions(h: np.ndarray, wells: tuple, ratio: float):
+    """The regions of interpenetration the wells can form, as a binary tree:
+    ``(regions, crest, merge_depth, parent, children)``.
 
-    Two neighbouring regions become one where the approach floods the crest between them
-    (``delta > h[crest]``, the crest being the last strip before the cut of ``_find_wells``).
-    The crests are flooded from the lowest up (ties: from the left), each flood making the
-    union of the two regions it separates. The wells come first, in their order, then the
-    unions in the order they are made: one region per well and per crest.
+    ``regions``: ``(lo, hi_exclusive, i_min)``, the wells first (in their order), then the
+    union of two regions for each crest, made as an approach rising from below floods the
+    crests, the lowest first (ties: from the left); the last region is all the strips. Per
+    region (arrays): the crest whose flooding makes it (a well: -inf), the flood depth over it
+    at which it has merged, ``ratio`` times the ridge's prominence (its height above the
+    shallower of the two regions' bottoms; a well: 0), its parent (the union it goes into;
+    the last region: -1) and its two regions (a well: -1, -1). A crest is the last strip
+    before the cut of ``_find_wells``.
     """
-    if len(wells) == 1:
-        return wells, np.array([[-np.inf, np.inf]])
+    n = len(wells)
+    if n == 1:
+        return wells, np.full(1, -np.inf), np.zeros(1), np.full(1, -1), np.full((1, 2), -1)
     crests = [float(h[lo - 1]) for lo, _, _ in wells[1:]]
     regions = list(wells)
-    levels = [[-np.inf, np.inf] for _ in wells]
-    group = list(range(len(wells)))  # the region each well belongs to once the crests so far are flooded
-    for k in sorted(range(len(crests)), key=crests.__getitem__):
+    crest, depth, parent, children = [-np.inf] * n, [0.0] * n, [-1] * n, [(-1, -1)] * n
+    group = list(range(n))  # the region each well is in once the crests so far are flooded
+    for k in sorted(range(n - 1), key=crests.__getitem__):
         left, right = group[k], group[k + 1]
         lo, hi = regions[left][0], regions[right][1]
-        levels[left][1] = levels[right][1] = crests[k]
         new = len(regions)
+        prominence = crests[k] - max(float(h[regions[left][2]]), float(h[regions[right][2]]))
         regions.append((lo, hi, lo + int(np.argmin(h[lo:hi]))))
-        levels.append([crests[k], np.inf])
+        crest.append(crests[k])
+        depth.append(ratio * prominence)
+        parent[left] = parent[right] = new
+        parent.append(-1)
+        children.append((left, right))
         group = [new if g in (left, right) else g for g in group]
-    return tuple(regions), np.array(levels)
+    return tuple(regions), np.array(crest), np.array(depth), np.array(parent), np.array(children)
