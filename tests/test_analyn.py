@@ -9,6 +9,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from turnout_contact.contact import AnalynContact, ContactPatch, HertzContact, LocalGeometry
+from turnout_contact.contact.analyn import MERGE_FLOOD_RATIO
 from turnout_contact.errors import InputError
 
 A_WHEEL = 1 / (2 * 430.0)  # 430 mm wheel on a straight rail
@@ -162,6 +163,67 @@ def test_peak_and_area_are_those_of_the_patch():
         N, p_max, area = an.peak_and_area(delta)
         assert N == patch.normal_force_N and p_max == patch.max_pressure_MPa
         assert area == pytest.approx(patch.area_mm2, rel=1e-14, abs=0.0)
+
+
+def ridged_parabola(B: float = 1 / 600, lowered_by: float = 0.002):
+    """``h = B t^2`` with one strip of its flank lowered, which leaves a ridge (a crest and a
+    shallow well beside it) of some 3e-4 mm at h = 0.04 mm, as the separation fields of two
+    neighbouring sections differ; and the parabola without it."""
+    t = np.linspace(-15.0, 15.0, 301)
+    h = B * t**2
+    ridged = h.copy()
+    ridged[200] -= lowered_by  # t = 5 mm
+    return LocalGeometry(t, ridged, A_WHEEL), LocalGeometry(t, h, A_WHEEL)
+
+
+def test_a_ridge_the_approach_floods_deeply_does_not_split_the_contact():
+    ridged, smooth = ridged_parabola()
+    an, ref = AnalynContact(ridged), AnalynContact(smooth)
+    assert len(an.wells) == 2 and len(ref.wells) == 1
+    crest, depth = an._crest[-1], an._merge_depth[-1]
+    assert 1e-4 < depth / MERGE_FLOOD_RATIO < 1e-3 and crest == pytest.approx(0.04, rel=0.05)
+    # flooded deeper than the merge: the contact of the field without the ridge, to the order of
+    # the one lowered strip's share of the interpenetration area (the split gave 6 to 23 % more
+    # force and up to 2.8 times the peak pressure)
+    for delta in (0.05, 0.08, 0.12):
+        assert an.force(delta) == pytest.approx(ref.force(delta), rel=2e-3)
+        for got, want in zip(an.peak_and_area(delta), ref.peak_and_area(delta)):
+            assert got == pytest.approx(want, rel=5e-3)
+        patch = an.patch(delta)
+        assert len(patch.regions) == 1 and patch.methods == ("analyn",)
+
+
+def test_a_deeply_flooded_ridge_is_the_field_without_the_split():
+    """Past the merge the union of two wells is evaluated exactly as the same field taken as one
+    well (its ridge below ``min_prominence_mm``)."""
+    ridged, _ = ridged_parabola()
+    an, one = AnalynContact(ridged), AnalynContact(ridged, min_prominence_mm=1.0)
+    assert len(one.wells) == 1
+    d = np.linspace(0.045, 0.2, 11)
+    assert np.allclose(an.force(d), one.force(d), rtol=1e-13, atol=0.0)
+    assert np.allclose(an.region_forces(d)[:, :-1], 0.0)
+    assert an.peak_and_area(0.1) == pytest.approx(one.peak_and_area(0.1), rel=1e-13)
+
+
+@pytest.mark.parametrize("shape", ["ridged", "two lobes"])
+def test_force_law_is_continuous_where_the_approach_floods_a_ridge(shape):
+    if shape == "ridged":
+        geom = ridged_parabola()[0]
+    else:  # two similar wells: the union carries far less than the two did
+        t = np.linspace(-40.0, 40.0, 801)
+        geom = LocalGeometry(t, np.minimum((t + 5.0) ** 2, (t - 5.0) ** 2 + 6.0) / 600, A_WHEEL)
+    an = AnalynContact(geom)
+    crest, depth = float(an._crest[-1]), float(an._merge_depth[-1])
+    for at in (crest, crest + 0.5 * depth, crest + depth):  # the flood point, halfway, merged
+        below, above = at * (1 - 1e-9), at * (1 + 1e-9)
+        assert an.force(above) == pytest.approx(an.force(below), rel=1e-6)
+        for got, want in zip(an.peak_and_area(above), an.peak_and_area(below)):
+            assert got == pytest.approx(want, rel=1e-6)
+    d = np.linspace(0.5 * crest, crest + 2.0 * depth, 2001)
+    f = an.force(d)
+    step = np.abs(np.diff(f))
+    assert step.max() < 5.0 * np.median(step)  # no step: the steepest is of the order of the others
+    assert np.all(np.diff(f) > -0.02 * f[1:])  # and the dip of the blend is small
 
 
 def test_tiny_ripple_does_not_split_a_well():

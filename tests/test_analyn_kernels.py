@@ -82,6 +82,10 @@ def synthetic_geometries():
     yield LocalGeometry(t, 4 * 25 * np.log1p((t / 5) ** 2) / 600, A_WHEEL)        # flattened well
     yield LocalGeometry(t, np.abs(t) ** 3 / 5e3 + 0.5, A_WHEEL)                   # bottom above 0
     yield ripple_at_bottom()
+    ridged = t**2 / 900
+    ridged[[130, 150, 171]] -= (0.004, 0.006, 0.009)                              # three ridges flooded
+    yield LocalGeometry(t, ridged, A_WHEEL * np.exp(0.1 * t))                     # in turn, general A
+    yield LocalGeometry(t, ridged, A_WHEEL * (1 + 0.3 * np.sin(t / 7)))           # ... Taylor A
 
 
 def ripple_at_bottom():
@@ -125,10 +129,11 @@ def assert_same_setup(geom: LocalGeometry, **kw):
     finally:
         accel._enabled = True
     fast = AnalynContact(geom, **kw)
-    assert fast.wells == ref.wells
-    assert (fast._single, fast._sizes, fast._uniform_A, fast._taylor_A) == \
-        (ref._single, ref._sizes, ref._uniform_A, ref._taylor_A)
-    for name in ("_hmin", "_t_min", "_h_rel", "_c", "_logA0", "_kappa", "_has_hertz"):
+    assert fast.wells == ref.wells and fast.regions == ref.regions
+    assert (fast._single, fast._sizes, fast._offsets, fast._uniform_A, fast._taylor_A) == \
+        (ref._single, ref._sizes, ref._offsets, ref._uniform_A, ref._taylor_A)
+    for name in ("_hmin", "_t_min", "_h_rel", "_c", "_logA0", "_kappa", "_has_hertz", "_crest", "_merge_depth",
+                 "_parent", "_children"):
         assert np.array_equal(getattr(fast, name), getattr(ref, name)), name
     for (hs, cum), (hs_ref, cum_ref) in zip(fast._ramps, ref._ramps, strict=True):
         assert np.array_equal(hs, hs_ref) and np.array_equal(cum, cum_ref)
