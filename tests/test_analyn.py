@@ -133,6 +133,20 @@ def test_tiny_approach_falls_back_to_hertz():
     assert patch.max_pressure_MPa == pytest.approx(hz.max_pressure(hz.force(delta)), rel=1e-3)
 
 
+def test_peak_pressure_and_area_are_continuous_through_the_hertz_fallback():
+    """Below ``min_strips`` strips the patch is the Hertz ellipse of the local curvatures, above
+    ``2 min_strips`` the strips; between them peak pressure and area are blended as the force
+    is. Without the blend they jumped where the fallback ended (here by 40 % and 25 %, on a
+    bottom that is not parabolic, where the strips and the ellipse differ)."""
+    t = np.linspace(-10.0, 10.0, 201)
+    an = AnalynContact(LocalGeometry(t, t**2 / 600 + t**4 / 5, A_WHEEL))
+    d = np.geomspace(1e-5, 0.05, 3000)  # from the fallback into the strip regime
+    p, area = np.array([an.peak_and_area(x)[1:] for x in d]).T
+    for q in (p, area):
+        step = np.abs(np.diff(np.log(q)))  # the Hertz-like growth is about uniform in log d
+        assert step.max() < 5.0 * np.median(step)
+
+
 # ---------------------------------------------------------- several regions
 def test_two_separate_wells_add_up():
     t = np.linspace(-40.0, 40.0, 401)

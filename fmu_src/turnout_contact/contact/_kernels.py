@@ -191,8 +191,8 @@ def well_forces(delta, mode, wi, wf, hs, cum, order, c, h_rel, dt, min_strips, E
 def peak_and_area(delta, A, mode, wi, wf, hs, cum, order, c, h_rel, dt, min_strips, E_star, T):
     """``(force, max pressure, area)`` of the strips ``_contact_strips`` gives at one approach
     (A: the strips' longitudinal curvatures): a region's own strips in contact, or its
-    Hertz-fallback ellipse below min_strips strips; several regions blended by their weights
-    as ``AnalynContact.peak_and_area`` blends them."""
+    Hertz-fallback ellipse below min_strips strips (blended up to 2 min_strips); several
+    regions blended by their weights, as ``AnalynContact.peak_and_area`` blends them."""
     nw = wi.shape[0]
     weight, merged = np.ones(nw), np.ones(nw)
     if nw > 1:
@@ -218,6 +218,12 @@ def peak_and_area(delta, A, mode, wi, wf, hs, cum, order, c, h_rel, dt, min_stri
                     a = math.sqrt(g / A[i] * eps_x / eps_y)
                     p_max = max(p_max, F * E_star * A[i] * a)
                     well_area += 2.0 * a * dt
+            if wf[w, HAS_HERTZ] != 0.0:  # Hertz blend zone: blended as the force is
+                w_hertz = min(max(2.0 - strips / min_strips, 0.0), 1.0)
+                if w_hertz > 0.0:
+                    p_h, area_h = _hertz_peak_and_area(f, wf[w, ALPHA], wf[w, M1], wf[w, MAJOR_X] != 0.0)
+                    p_max = w_hertz * p_h + (1.0 - w_hertz) * p_max
+                    well_area = w_hertz * area_h + (1.0 - w_hertz) * well_area
         peak[w], areas[w] = p_max, well_area
     if nw == 1:
         return forces[0], peak[0], areas[0]

@@ -261,7 +261,7 @@ class AnalynContact:
         if not full:
             return force if self._single else force * weight
         return dict(force=force, weight=weight, merged=merged, pos=pos, eps_y=eps_y, ed=ed, L0=L0,
-                    use_hertz=pos & (strips < self.min_strips) & self._has_hertz)
+                    w_hertz=w_hertz, use_hertz=pos & (strips < self.min_strips) & self._has_hertz)
 
     def _weights(self, delta: np.ndarray):
         """``(weight, merged)`` of each region at approaches ``delta`` (1-D), (nd, n_regions):
@@ -358,7 +358,8 @@ class AnalynContact:
         blend zone (up to ``2 min_strips``) the strips are ANALYN's while
         ``normal_force_N`` is the blended force of :meth:`force`. Wells merging into one
         region are drawn as the region once it has half merged, as the wells before;
-        ``normal_force_N`` is the blended force (and :meth:`peak_and_area` blends).
+        ``normal_force_N`` is the blended force. :meth:`peak_and_area` blends peak pressure
+        and area in both zones.
         """
         delta = check_real("delta", delta)
         st, contacts = self._contact_strips(delta)
@@ -385,21 +386,31 @@ class AnalynContact:
 
     def peak_and_area(self, delta) -> tuple[float, float, float]:
         """``(normal_force_N, max_pressure_MPa, area_mm2)`` of :meth:`patch` at approach ``delta``
-        (mm), without building the patch (its edges, its sorted strips): what a sweep row needs."""
+        (mm), without building the patch (its edges, its sorted strips): what a sweep row needs.
+
+        In the blend zones the peak pressure and area are blended as the force is: a region's
+        Hertz ellipse and its strips by the weight of the Hertz force (between ``min_strips``
+        and ``2 min_strips`` strips), merging wells and their region by their weights; so they
+        are continuous where the patch drawn switches from the ellipse to the strips or from
+        the wells to the region.
+        """
         delta = check_real("delta", delta)
         if accel.enabled():
             from . import _kernels
             return _kernels.peak_and_area(delta, self._A, *self._kernel_data())
         st, contacts = self._contact_strips(delta)
-        if self._single:
-            p_max = max((float(p0.max()) for _, _, _, p0, _, _, _ in contacts if p0.size), default=0.0)
-            area = sum(float(np.sum(2.0 * a * width)) for _, _, a, _, width, _, _ in contacts)
-            return float(st["force"].sum()), p_max, area
         n = len(self.regions)
         peak, areas = [0.0] * n, [0.0] * n
-        for w, _, a, p0, width, _, _ in contacts:
-            peak[w] = float(p0.max()) if p0.size else 0.0
-            areas[w] = float(np.sum(2.0 * a * width))
+        for w, _, a, p0, width, idx, _ in contacts:
+            p, area = (float(p0.max()) if p0.size else 0.0), float(np.sum(2.0 * a * width))
+            w_hertz = float(st["w_hertz"][w])
+            if idx is not None and w_hertz > 0.0:  # Hertz blend zone: blended as the force is
+                _, a_h, p0_h, width_h, _ = self._hertz_strips(w, float(st["force"][w]))
+                p = w_hertz * float(p0_h.max()) + (1.0 - w_hertz) * p
+                area = w_hertz * float(np.sum(2.0 * a_h * width_h)) + (1.0 - w_hertz) * area
+            peak[w], areas[w] = p, area
+        if self._single:
+            return float(st["force"].sum()), peak[0], areas[0]
         weight, merged = st["weight"], st["merged"]
         area = 0.0
         for r in range(n):
