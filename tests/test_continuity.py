@@ -44,10 +44,12 @@ CONTINUOUS = ("share", "approach_mm", "stock_vertical_N", "switch_vertical_N")
 #: outputs of a rail's dominant contact, which also jump where that contact changes
 DOMINANT = ("pressure_MPa", "area_mm2")
 
-#: (y mm, first s, last s, step) in m: the two reported places, the family of flooded ridges on
-#: the switch rail at y = 6.7 mm, and a two-point contact at y = 1 mm
-RAMPS = [(3.0, 4.60, 4.76, 0.001), (6.0, 7.15, 7.30, 0.001), (6.73, 7.50, 7.62, 0.001),
-         (1.0, 5.75, 5.85, 0.001)]
+#: (y mm, first s, last s, step in m): the two places of the report, three more where a ridge
+#: under the approach came and went between neighbouring sections (the old split made the approach
+#: or a pressure jump there: y = 2 mm at 5.962 m, y = 4 mm at 6.841 m, y = 5 mm at 7.078 m,
+#: 2,908 -> 968 MPa) and the switch rail at y = 6.73 mm, where every section has flooded ridges
+RAMPS = [(3.0, 4.60, 4.76, 0.001), (6.0, 7.15, 7.30, 0.001), (2.0, 5.92, 6.00, 0.001),
+         (4.0, 6.80, 6.88, 0.001), (5.0, 7.04, 7.12, 0.001), (6.73, 7.50, 7.62, 0.001)]
 
 
 @pytest.fixture(scope="module")
