@@ -323,15 +323,17 @@ class AnalynContact:
         return float(total[0]) if arr.ndim == 0 else total.reshape(arr.shape)
 
     def region_forces(self, delta) -> np.ndarray:
-        """Force (N) of each region separately, shape ``(len(delta), len(regions))``: 0 where the
-        approach does not reach a region's bottom or the region is not one at that approach."""
+        """Each region's share of the force (N), shape ``(len(delta), len(regions))``: its own
+        force times its weight (the wells' weights pass to their union as the approach floods
+        the crest between them, see the module's Regions); the shares add up to :meth:`force`."""
         arr = np.atleast_1d(check_real_array("delta", delta)).reshape(-1)
         return self._state(arr)
 
     def approach(self, N) -> float:
         """Normal approach (mm) that gives normal force N (N); relative force tolerance 1e-9.
 
-        Bracketed root find (Brent) on the monotone force law.
+        Bracketed root find (Brent) on the force law (monotone but for the small dip a merge
+        blend can make).
         """
         N = check_real("N", N, lo=0.0)
         if N == 0.0:
