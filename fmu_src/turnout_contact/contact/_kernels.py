@@ -188,49 +188,57 @@ def well_forces(delta, mode, wi, wf, hs, cum, order, c, h_rel, dt, min_strips, E
 
 
 @kernel
+def _region_peak_and_area(delta, w, A, mode, wi, wf, hs, cum, order, c, h_rel, dt, min_strips, E_star, T):
+    """``(force, max pressure, area)`` of region w alone at one approach (its own force, before
+    its weight): its strips in contact, or its Hertz-fallback ellipse below min_strips strips,
+    the two blended up to 2 min_strips as the force is."""
+    f, eps_y, ed, L0, strips, jl = _well_state(delta, w, T.shape[1] // 2, mode, wi, wf, hs, cum, order, c,
+                                               h_rel, dt, min_strips, E_star, T)
+    if not delta - wf[w, HMIN] > 0.0:
+        return f, 0.0, 0.0
+    if strips < min_strips and wf[w, HAS_HERTZ] != 0.0:
+        p_max, area = _hertz_peak_and_area(f, wf[w, ALPHA], wf[w, M1], wf[w, MAJOR_X] != 0.0)
+        return f, p_max, area
+    p_max, area = 0.0, 0.0
+    shift = wi[w, OFF] - wi[w, LO]  # strip i is entry i + shift of the region's arrays
+    for i in range(wi[w, LO], wi[w, HI]):
+        g = ed - h_rel[i + shift]
+        if g > 0.0:
+            L = c[i + shift] + L0
+            jl = _cell(L, T, jl)
+            eps_x, F = _interp(jl, L, T, _EPS_X), _interp(jl, L, T, _F)
+            a = math.sqrt(g / A[i] * eps_x / eps_y)
+            p_max = max(p_max, F * E_star * A[i] * a)
+            area += 2.0 * a * dt
+    if wf[w, HAS_HERTZ] != 0.0:  # Hertz blend zone: blended as the force is
+        w_hertz = min(max(2.0 - strips / min_strips, 0.0), 1.0)
+        if w_hertz > 0.0:
+            p_h, area_h = _hertz_peak_and_area(f, wf[w, ALPHA], wf[w, M1], wf[w, MAJOR_X] != 0.0)
+            p_max = w_hertz * p_h + (1.0 - w_hertz) * p_max
+            area = w_hertz * area_h + (1.0 - w_hertz) * area
+    return f, p_max, area
+
+
+@kernel
 def peak_and_area(delta, A, mode, wi, wf, hs, cum, order, c, h_rel, dt, min_strips, E_star, T):
     """``(force, max pressure, area)`` of the strips ``_contact_strips`` gives at one approach
-    (A: the strips' longitudinal curvatures): a region's own strips in contact, or its
-    Hertz-fallback ellipse below min_strips strips (blended up to 2 min_strips); several
-    regions blended by their weights, as ``AnalynContact.peak_and_area`` blends them."""
+    (A: the strips' longitudinal curvatures), each region's by :func:`_region_peak_and_area`;
+    several regions blended by their weights, as ``AnalynContact.peak_and_area`` blends them."""
     nw = wi.shape[0]
-    weight, merged = np.ones(nw), np.ones(nw)
-    if nw > 1:
-        _weights(delta, wi, wf, weight, merged)
-    forces, peak, areas = np.zeros(nw), np.zeros(nw), np.zeros(nw)
-    for w in range(nw):
-        f, eps_y, ed, L0, strips, jl = _well_state(delta, w, T.shape[1] // 2, mode, wi, wf, hs, cum, order, c,
-                                                   h_rel, dt, min_strips, E_star, T)
-        forces[w] = f
-        if not delta - wf[w, HMIN] > 0.0 or not weight[w] > 0.0:
-            continue
-        p_max, well_area = 0.0, 0.0
-        if strips < min_strips and wf[w, HAS_HERTZ] != 0.0:
-            p_max, well_area = _hertz_peak_and_area(f, wf[w, ALPHA], wf[w, M1], wf[w, MAJOR_X] != 0.0)
-        else:
-            shift = wi[w, OFF] - wi[w, LO]  # strip i is entry i + shift of the region's arrays
-            for i in range(wi[w, LO], wi[w, HI]):
-                g = ed - h_rel[i + shift]
-                if g > 0.0:
-                    L = c[i + shift] + L0
-                    jl = _cell(L, T, jl)
-                    eps_x, F = _interp(jl, L, T, _EPS_X), _interp(jl, L, T, _F)
-                    a = math.sqrt(g / A[i] * eps_x / eps_y)
-                    p_max = max(p_max, F * E_star * A[i] * a)
-                    well_area += 2.0 * a * dt
-            if wf[w, HAS_HERTZ] != 0.0:  # Hertz blend zone: blended as the force is
-                w_hertz = min(max(2.0 - strips / min_strips, 0.0), 1.0)
-                if w_hertz > 0.0:
-                    p_h, area_h = _hertz_peak_and_area(f, wf[w, ALPHA], wf[w, M1], wf[w, MAJOR_X] != 0.0)
-                    p_max = w_hertz * p_h + (1.0 - w_hertz) * p_max
-                    well_area = w_hertz * area_h + (1.0 - w_hertz) * well_area
-        peak[w], areas[w] = p_max, well_area
     if nw == 1:
-        return forces[0], peak[0], areas[0]
+        return _region_peak_and_area(delta, 0, A, mode, wi, wf, hs, cum, order, c, h_rel, dt, min_strips,
+                                     E_star, T)
+    weight, merged = np.empty(nw), np.empty(nw)
+    _weights(delta, wi, wf, weight, merged)
     force, area = 0.0, 0.0
+    peak = np.zeros(nw)
     for w in range(nw):
-        force += forces[w] * weight[w]
-        area += areas[w] * weight[w]
+        f, p_max, well_area = _region_peak_and_area(delta, w, A, mode, wi, wf, hs, cum, order, c, h_rel, dt,
+                                                    min_strips, E_star, T)
+        if weight[w] > 0.0:  # (the numpy path leaves the regions without weight out)
+            peak[w] = p_max
+            area += well_area * weight[w]
+        force += f * weight[w]
         left, right = wi[w, LEFT], wi[w, RIGHT]
         if left >= 0:
             m = merged[w]
