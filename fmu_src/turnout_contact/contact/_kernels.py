@@ -5,11 +5,14 @@ formulas in the same order of operations, per approach and well in plain loops (
 numpy path's cost on these small arrays is call overhead, not arithmetic). Results
 agree to rounding (transcendental functions and sums may differ in the last bits).
 
-Data layout (``AnalynContact._kernel_data``): the wells' sorted tables of
-``_ramp_table`` concatenated in well order, ``hs`` (n,) and ``cum`` (rows, n + n_wells),
-well w's part being ``hs[lo:hi]`` and ``cum[:, lo + w:hi + w + 1]``; ``order`` (n,) the
-sorted order within each well (general branch only, else empty); per-well bounds
-``wi`` (n_wells, 2) and scalars ``wf`` (n_wells, 7), columns below.
+Data layout (``AnalynContact._kernel_data``): the regions' (``AnalynContact.regions``)
+strips one after the other, region w's ``m = hi - lo`` strips ``lo..hi-1`` at entries
+``off..off+m-1`` (``wi[w]``: lo, hi, off, and the tree of ``_regions``: parent, left and right
+region; one region: all strips, off 0) of ``h_rel``, ``c``
+and of their sorted tables of ``_ramp_table``, ``hs`` (total,) and ``cum`` (rows, total +
+n_regions), region w's part being ``hs[off:off + m]`` and ``cum[:, off + w:off + m + w + 1]``;
+``order`` (total,) the sorted order within each region (general branch only, else empty);
+per-region scalars ``wf`` (n_regions, N_COLUMNS), columns below.
 """
 from __future__ import annotations
 
@@ -26,9 +29,14 @@ TABLES = np.ascontiguousarray(np.vstack((_TABLE_L, _TABLE, _Q, _Q1, _Q2)))
 _EPS_X, _EPS_Y, _F, _QT, _QT1, _QT2 = 1, 2, 3, 4, 5, 6
 #: branches of the longitudinal factor (``AnalynContact._state``)
 UNIFORM, TAYLOR, GENERAL = 0, 1, 2
-#: columns of the per-well scalars wf: bottom of h, log A0, Hertz approach coefficient kappa,
-#: has a Hertz fallback (1/0), and the fallback's alpha, m1 and major-along-x (1/0)
-HMIN, LOGA0, KAPPA, HAS_HERTZ, ALPHA, M1, MAJOR_X = range(7)
+#: columns of the per-region scalars wf: bottom of h, log A0, Hertz approach coefficient kappa,
+#: has a Hertz fallback (1/0), the fallback's alpha, m1 and major-along-x (1/0), and the crest
+#: and flood depth of a union's merge (``_regions``)
+HMIN, LOGA0, KAPPA, HAS_HERTZ, ALPHA, M1, MAJOR_X, CREST, MERGE_DEPTH = range(9)
+N_COLUMNS = 9
+#: columns of the per-region integers wi: strips lo..hi-1, entry offset, the union it goes into,
+#: the two regions a union is made of (-1: none)
+LO, HI, OFF, PARENT, LEFT, RIGHT = range(6)
 
 
 # (the helpers index the tables in place: array views inside a kernel cost reference counting)
@@ -96,12 +104,13 @@ def _count_below(hs, lo, hi, x):
 
 
 @kernel
-def _general_sum(x, L0, jl, lo, hi, hs, order, c, h_rel, T):
-    """``_contact_sums`` of the well ``[lo, hi)`` and level x, before its factor dt: the strips
-    below x in the well's sorted order, summed in that order (jl: the cell of L0, a first guess)."""
+def _general_sum(x, L0, jl, off, end, hs, order, c, h_rel, T):
+    """``_contact_sums`` of the region at entries ``[off, end)`` and level x, before its factor dt:
+    the strips below x in the region's sorted order, summed in that order (jl: the cell of L0, a
+    first guess)."""
     total = 0.0
-    for j in range(lo, lo + _count_below(hs, lo, hi, x)):
-        i = order[j] + lo
+    for j in range(off, off + _count_below(hs, off, end, x)):
+        i = order[j] + off
         L = c[i] + L0
         jl = _cell(L, T, jl)
         total += (x - h_rel[i]) * _interp(jl, L, T, _EPS_X) * _interp(jl, L, T, _F)
@@ -109,22 +118,40 @@ def _general_sum(x, L0, jl, lo, hi, hs, order, c, h_rel, T):
 
 
 @kernel
+def _weights(delta, wi, wf, weight, merged):
+    """``AnalynContact._weights`` at one approach, into ``weight`` and ``merged`` (n_regions,)."""
+    nr = wi.shape[0]
+    for r in range(nr):
+        if wi[r, LEFT] < 0:
+            merged[r] = 1.0
+        else:
+            x = (delta - wf[r, CREST]) / max(wf[r, MERGE_DEPTH], _TINY)
+            merged[r] = min(max(x, 0.0), 1.0)
+    for r in range(nr - 1, -1, -1):  # weight holds the product over the unions above, first
+        up = wi[r, PARENT]
+        weight[r] = 1.0 if up < 0 else weight[up] * (1.0 - merged[up])
+    for r in range(nr):
+        weight[r] = merged[r] * weight[r]
+
+
+@kernel
 def _well_state(delta, w, guess, mode, wi, wf, hs, cum, order, c, h_rel, dt, min_strips, E_star, T):
-    """``(force, eps_y, ed, L0, strips, cell of L0)`` of well w at approach delta as ``_state``
-    computes them (guess: a first guess of the cell); force 0 at or below the well's bottom (the
-    other values are then unused)."""
+    """``(force, eps_y, ed, L0, strips, cell of L0)`` of region w at approach delta as ``_state``
+    computes them (guess: a first guess of the cell), its own force (before its weight); force 0
+    at or below the region's bottom (the other values are then unused)."""
     d = delta - wf[w, HMIN]
     if not d > 0.0:
         return 0.0, 1.0, 0.0, 0.0, 0.0, guess
-    lo, hi = wi[w, 0], wi[w, 1]
-    k = lo + w + _count_below(hs, lo, hi, d)  # the ramp sums x V[k] - HV[k] of _ramp_sums
+    off = wi[w, OFF]
+    end = off + wi[w, HI] - wi[w, LO]
+    k = off + w + _count_below(hs, off, end, d)  # the ramp sums x V[k] - HV[k] of _ramp_sums
     inv_root_B = max(d * cum[0, k] - cum[1, k], _TINY) * 0.75 / (d * math.sqrt(d))
     L0 = wf[w, LOGA0] + 2.0 * math.log(inv_root_B)
     jl = _cell(L0, T, guess)
     eps_y = _interp(jl, L0, T, _EPS_Y)
     ed = max(eps_y * d, 0.0)
     scale = (0.5 * math.pi * E_star) / eps_y
-    k = lo + w + _count_below(hs, lo, hi, ed)
+    k = off + w + _count_below(hs, off, end, ed)
     if mode == UNIFORM:
         F0 = _interp(jl, L0, T, _F)
         force = scale * (F0 * _interp(jl, L0, T, _EPS_X)) * (ed * cum[0, k] - cum[1, k])
@@ -133,7 +160,7 @@ def _well_state(delta, w, guess, mode, wi, wf, hs, cum, order, c, h_rel, dt, min
         s0, s1, s2 = ed * cum[0, k] - cum[1, k], ed * cum[2, k] - cum[3, k], ed * cum[4, k] - cum[5, k]
         force = scale * (Q * s0 + Q1 * s1 + 0.5 * Q2 * s2)
     else:
-        force = scale * (_general_sum(ed, L0, jl, lo, hi, hs, order, c, h_rel, T) * dt)
+        force = scale * (_general_sum(ed, L0, jl, off, end, hs, order, c, h_rel, T) * dt)
     strips = math.sqrt(ed) * inv_root_B * (2.0 / dt)
     if wf[w, HAS_HERTZ] != 0.0:
         w_hertz = min(max(2.0 - strips / min_strips, 0.0), 1.0)
@@ -144,45 +171,79 @@ def _well_state(delta, w, guess, mode, wi, wf, hs, cum, order, c, h_rel, dt, min
 
 @kernel
 def well_forces(delta, mode, wi, wf, hs, cum, order, c, h_rel, dt, min_strips, E_star, T):
-    """Force of each well at each approach, (len(delta), n_wells): ``_state(delta)``."""
+    """Weighted force of each region at each approach, (len(delta), n_regions): ``_state(delta)``."""
     nw = wi.shape[0]
     out = np.empty((delta.size, nw))
-    cells = np.zeros(nw, dtype=np.int64)  # each well's last cell: the next approach's first guess
+    cells = np.zeros(nw, dtype=np.int64)  # each region's last cell: the next approach's first guess
+    weight, merged = np.empty(nw), np.empty(nw)
     for i in range(delta.size):
+        if nw > 1:
+            _weights(delta[i], wi, wf, weight, merged)
         for w in range(nw):
             out[i, w], _, _, _, _, cells[w] = _well_state(delta[i], w, cells[w], mode, wi, wf, hs, cum, order,
                                                           c, h_rel, dt, min_strips, E_star, T)
+            if nw > 1:
+                out[i, w] = out[i, w] * weight[w]
     return out
+
+
+@kernel
+def _region_peak_and_area(delta, w, A, mode, wi, wf, hs, cum, order, c, h_rel, dt, min_strips, E_star, T):
+    """``(force, max pressure, area)`` of region w alone at one approach (its own force, before
+    its weight): its strips in contact, or its Hertz-fallback ellipse below min_strips strips,
+    the two blended up to 2 min_strips as the force is."""
+    f, eps_y, ed, L0, strips, jl = _well_state(delta, w, T.shape[1] // 2, mode, wi, wf, hs, cum, order, c,
+                                               h_rel, dt, min_strips, E_star, T)
+    if not delta - wf[w, HMIN] > 0.0:
+        return f, 0.0, 0.0
+    if strips < min_strips and wf[w, HAS_HERTZ] != 0.0:
+        p_max, area = _hertz_peak_and_area(f, wf[w, ALPHA], wf[w, M1], wf[w, MAJOR_X] != 0.0)
+        return f, p_max, area
+    p_max, area = 0.0, 0.0
+    shift = wi[w, OFF] - wi[w, LO]  # strip i is entry i + shift of the region's arrays
+    for i in range(wi[w, LO], wi[w, HI]):
+        g = ed - h_rel[i + shift]
+        if g > 0.0:
+            L = c[i + shift] + L0
+            jl = _cell(L, T, jl)
+            eps_x, F = _interp(jl, L, T, _EPS_X), _interp(jl, L, T, _F)
+            a = math.sqrt(g / A[i] * eps_x / eps_y)
+            p_max = max(p_max, F * E_star * A[i] * a)
+            area += 2.0 * a * dt
+    if wf[w, HAS_HERTZ] != 0.0:  # Hertz blend zone: blended as the force is
+        w_hertz = min(max(2.0 - strips / min_strips, 0.0), 1.0)
+        if w_hertz > 0.0:
+            p_h, area_h = _hertz_peak_and_area(f, wf[w, ALPHA], wf[w, M1], wf[w, MAJOR_X] != 0.0)
+            p_max = w_hertz * p_h + (1.0 - w_hertz) * p_max
+            area = w_hertz * area_h + (1.0 - w_hertz) * area
+    return f, p_max, area
 
 
 @kernel
 def peak_and_area(delta, A, mode, wi, wf, hs, cum, order, c, h_rel, dt, min_strips, E_star, T):
     """``(force, max pressure, area)`` of the strips ``_contact_strips`` gives at one approach
-    (A: the strips' longitudinal curvatures): a well's own strips in contact, or its
-    Hertz-fallback ellipse below min_strips strips."""
-    force, p_max, area = 0.0, 0.0, 0.0
-    for w in range(wi.shape[0]):
-        f, eps_y, ed, L0, strips, jl = _well_state(delta, w, T.shape[1] // 2, mode, wi, wf, hs, cum, order, c,
-                                                   h_rel, dt, min_strips, E_star, T)
-        force += f
-        if not delta - wf[w, HMIN] > 0.0:
-            continue
-        well_area = 0.0
-        if strips < min_strips and wf[w, HAS_HERTZ] != 0.0:
-            p, well_area = _hertz_peak_and_area(f, wf[w, ALPHA], wf[w, M1], wf[w, MAJOR_X] != 0.0)
-            p_max = max(p_max, p)
-        else:
-            for i in range(wi[w, 0], wi[w, 1]):
-                g = ed - h_rel[i]
-                if g > 0.0:
-                    L = c[i] + L0
-                    jl = _cell(L, T, jl)
-                    eps_x, F = _interp(jl, L, T, _EPS_X), _interp(jl, L, T, _F)
-                    a = math.sqrt(g / A[i] * eps_x / eps_y)
-                    p_max = max(p_max, F * E_star * A[i] * a)
-                    well_area += 2.0 * a * dt
-        area += well_area
-    return force, p_max, area
+    (A: the strips' longitudinal curvatures), each region's by :func:`_region_peak_and_area`;
+    several regions blended by their weights, as ``AnalynContact.peak_and_area`` blends them."""
+    nw = wi.shape[0]
+    if nw == 1:
+        return _region_peak_and_area(delta, 0, A, mode, wi, wf, hs, cum, order, c, h_rel, dt, min_strips,
+                                     E_star, T)
+    weight, merged = np.empty(nw), np.empty(nw)
+    _weights(delta, wi, wf, weight, merged)
+    force, area = 0.0, 0.0
+    peak = np.zeros(nw)
+    for w in range(nw):
+        f, p_max, well_area = _region_peak_and_area(delta, w, A, mode, wi, wf, hs, cum, order, c, h_rel, dt,
+                                                    min_strips, E_star, T)
+        if weight[w] > 0.0:  # (the numpy path leaves the regions without weight out)
+            peak[w] = p_max
+            area += well_area * weight[w]
+        force += f * weight[w]
+        left, right = wi[w, LEFT], wi[w, RIGHT]
+        if left >= 0:
+            m = merged[w]
+            peak[w] = m * peak[w] + (1.0 - m) * max(peak[left], peak[right])
+    return force, peak[nw - 1], area
 
 
 @kernel
@@ -336,6 +397,46 @@ def find_wells(h, min_prominence):
 
 
 @kernel
+def regions(h, wells, i_min, ratio):
+    """``_regions`` of the wells ``(wells, i_min)`` of :func:`find_wells`: the regions' integers
+    (n_regions, 6: lo, hi, off, parent, left, right; off the entry offset of the kernels'
+    layout), minima (n_regions,), crests and merge depths (n_regions,)."""
+    nw = wells.shape[0]
+    nr = 2 * nw - 1
+    out = np.full((nr, 6), -1, dtype=np.int64)
+    mins = np.empty(nr, dtype=np.int64)
+    crest = np.full(nr, -np.inf)
+    depth = np.zeros(nr)
+    for w in range(nw):
+        out[w, LO], out[w, HI] = wells[w, 0], wells[w, 1]
+        mins[w] = i_min[w]
+    crests = np.empty(nw - 1)
+    for k in range(nw - 1):
+        crests[k] = h[wells[k + 1, 0] - 1]
+    group = np.arange(nw)
+    new = nw
+    for k in stable_argsort(crests):  # as sorted(): stable, so ties from the left
+        left, right = group[k], group[k + 1]
+        lo, hi = out[left, LO], out[right, HI]
+        out[new, LO], out[new, HI] = lo, hi
+        out[new, LEFT], out[new, RIGHT] = left, right
+        out[left, PARENT] = new
+        out[right, PARENT] = new
+        mins[new] = _segment_argmin(h, lo, hi)
+        crest[new] = crests[k]
+        depth[new] = ratio * (crests[k] - max(h[mins[left]], h[mins[right]]))
+        for j in range(nw):
+            if group[j] == left or group[j] == right:
+                group[j] = new
+        new += 1
+    off = 0
+    for r in range(nr):
+        out[r, OFF] = off
+        off += out[r, HI] - out[r, LO]
+    return out, mins, crest, depth
+
+
+@kernel
 def _quadratic_at(t, h, i, points):
     """``LocalGeometry.lateral_curvature_at_min(i, points)`` (``local._quadratic_coefficient``,
     its sums in the same order)."""
@@ -372,46 +473,56 @@ def _quadratic_at(t, h, i, points):
 
 
 @kernel
-def setup(h, t, A, logA, dt, min_prominence, taylor_limit):
+def setup(h, t, A, logA, dt, min_prominence, taylor_limit, merge_ratio):
     """Everything ``AnalynContact.__init__`` derives from the separation field, in the packed
-    layout of the kernels above: ``(mode, wi, i_min, wf, hs, cum, order, c, h_rel, B)`` with wf's
-    HMIN and LOGA0 columns filled (the Hertz ones zero) and B the lateral curvature of h at each
-    well's minimum (``lateral_curvature_at_min``). logA is ``np.log(A)`` (numpy's logarithm: the
-    same values as the numpy path)."""
+    layout of the kernels above: ``(mode, wells, wi, i_min, wf, hs, cum, order, c, h_rel, B)``
+    with wells (n_wells, 3: lo, hi, i_min), the regions' integers wi and minima i_min of
+    :func:`regions`, wf's HMIN, LOGA0, CREST and MERGE_DEPTH filled (the Hertz ones zero) and B the
+    lateral curvature of h at each region's minimum (``lateral_curvature_at_min``). logA is
+    ``np.log(A)`` (numpy's logarithm: the same values as the numpy path)."""
     n = h.size
-    wi, i_min = find_wells(h, min_prominence)
+    well_bounds, well_min = find_wells(h, min_prominence)
+    nw0 = well_bounds.shape[0]
+    wells = np.empty((nw0, 3), dtype=np.int64)
+    for w in range(nw0):
+        wells[w, 0], wells[w, 1], wells[w, 2] = well_bounds[w, 0], well_bounds[w, 1], well_min[w]
+    wi, i_min, crest, depth = regions(h, well_bounds, well_min, merge_ratio)
     nw = wi.shape[0]
-    wf = np.zeros((nw, 7))
-    h_rel = np.empty(n)
-    c = np.empty(n)
+    total = wi[nw - 1, OFF] + wi[nw - 1, HI] - wi[nw - 1, LO]
+    wf = np.zeros((nw, N_COLUMNS))
+    h_rel = np.empty(total)
+    c = np.empty(total)
     uniform = True
     c_max = 0.0
     for w in range(nw):
         hmin, logA0 = h[i_min[w]], logA[i_min[w]]
         wf[w, HMIN], wf[w, LOGA0] = hmin, logA0
-        for i in range(wi[w, 0], wi[w, 1]):
-            h_rel[i] = h[i] - hmin
-            c[i] = logA[i] - logA0
-            c_max = max(c_max, abs(c[i]))
+        wf[w, CREST], wf[w, MERGE_DEPTH] = crest[w], depth[w]
+        shift = wi[w, OFF] - wi[w, LO]
+        for i in range(wi[w, LO], wi[w, HI]):
+            h_rel[i + shift] = h[i] - hmin
+            c[i + shift] = logA[i] - logA0
+            c_max = max(c_max, abs(c[i + shift]))
             if A[i] != A[0]:
                 uniform = False
     mode = UNIFORM if uniform else TAYLOR if c_max <= taylor_limit else GENERAL
     rows = 6 if mode == TAYLOR else 2
-    hs = np.empty(n)
-    cum = np.empty((rows, n + nw))
-    order = np.empty(n if mode == GENERAL else 0, dtype=np.intp)
+    hs = np.empty(total)
+    cum = np.empty((rows, total + nw))
+    order = np.empty(total if mode == GENERAL else 0, dtype=np.intp)
     for w in range(nw):
-        lo, hi = wi[w, 0], wi[w, 1]
-        o = stable_argsort(h_rel[lo:hi])  # as _ramp_table's
+        off = wi[w, OFF]
+        m = wi[w, HI] - wi[w, LO]
+        o = stable_argsort(h_rel[off:off + m])  # as _ramp_table's
         if mode == GENERAL:
-            order[lo:hi] = o
-        base = lo + w  # the well's leading 0 column
+            order[off:off + m] = o
+        base = off + w  # the region's leading 0 column
         for r in range(rows):
             cum[r, base] = 0.0
-        for j in range(hi - lo):
-            i = lo + o[j]
+        for j in range(m):
+            i = off + o[j]
             x = h_rel[i]
-            hs[lo + j] = x
+            hs[off + j] = x
             col = base + j + 1
             cum[0, col] = cum[0, col - 1] + dt
             cum[1, col] = cum[1, col - 1] + dt * x
@@ -425,4 +536,4 @@ def setup(h, t, A, logA, dt, min_prominence, taylor_limit):
     B = np.empty(nw)
     for w in range(nw):
         B[w] = _quadratic_at(t, h, i_min[w], 5)
-    return mode, wi, i_min, wf, hs, cum, order, c, h_rel, B
+    return mode, wells, wi, i_min, wf, hs, cum, order, c, h_rel, B
