@@ -151,6 +151,11 @@ def fmi_rules(fmu: str, mirrored_wheel: str):
     case("null_values", r, r.call("fmi2SetReal", (ctypes.c_uint * 1)(0), ctypes.c_size_t(1), None))
     case("null_n0", r, r.call("fmi2SetReal", None, ctypes.c_size_t(0), None))
     case("panel_before_init", r, r.set_string("panel", "cn60_18"))
+    cats = (ctypes.c_char_p * 2)(b"logStatusError", b"logNoSuchCategory")
+    case("debug_logging_unknown_category", r, r.call("fmi2SetDebugLogging", 1, ctypes.c_size_t(2), cats))
+    cats = (ctypes.c_char_p * 5)(b"logStatusWarning", b"logStatusDiscard", b"logStatusError", b"logStatusFatal",
+                                 b"logAll")
+    case("debug_logging_all", r, r.call("fmi2SetDebugLogging", 1, ctypes.c_size_t(5), cats))
     case("init", r, list(r.init()))
     case("setup_after_init", r, r.call("fmi2SetupExperiment", 0, ctypes.c_double(0.0), ctypes.c_double(0.0), 0,
                                        ctypes.c_double(0.0)))

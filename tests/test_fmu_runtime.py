@@ -162,12 +162,19 @@ def test_refused_calls_return_error_with_a_message_naming_the_cause(rules, key, 
     assert all(w in errors[0] for w in words), errors[0]
 
 
-@pytest.mark.parametrize("key", ["null_n0", "panel_before_init", "set_tunable_running", "set_input_running",
+@pytest.mark.parametrize("key", ["null_n0", "debug_logging_all", "panel_before_init", "set_tunable_running", "set_input_running",
                                  "step_ok", "get_after_step", "terminate", "get_after_terminate", "reset",
                                  "panel_after_reset"])
 def test_allowed_calls_are_ok(rules, key):
     assert rules[key]["status"] == 0, rules[key]
     assert not _errors(rules[key])
+
+
+def test_debug_logging_names_an_unknown_category(rules):
+    case = rules["debug_logging_unknown_category"]
+    assert case["status"] == 1
+    assert any(s == 1 and "logNoSuchCategory" in m for s, _, m in case["log"]), case["log"]
+    assert rules["debug_logging_all"]["status"] == 0
 
 
 def test_initialisation_and_strings(rules):

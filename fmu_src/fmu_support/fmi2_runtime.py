@@ -178,8 +178,10 @@ class Instance:
         self._warned = set()            # Python warnings already logged
 
     # ---- logging -----------------------------------------------------------------------
-    def log(self, status: Status, message: str, category=None):
-        self._log.append((int(status), category or _CATEGORY[Status(status)], message))
+    def log(self, status: Status, message: str, category=None, selectable: bool = False):
+        """Queue a message. Only ``selectable`` ones (the slave's) obey the categories chosen
+        with fmi2SetDebugLogging; what the runtime says about a call always reaches the host."""
+        self._log.append((int(status), category or _CATEGORY[Status(status)], message, selectable))
 
     def error(self, message: str) -> Status:
         self.log(Status.ERROR, message)
@@ -190,15 +192,15 @@ class Instance:
         queue = self.slave.log_queue if self.slave is not None else None
         if queue:
             for m in queue:
-                self.log(int(m.status), str(m.msg), m.category)
+                self.log(int(m.status), str(m.msg), m.category, selectable=True)
             queue.clear()
         if not self._log:
             return b""
         out = []
-        for status, category, message in self._log:
+        for status, category, message, selectable in self._log:
             if status < Status.WARNING and not self.logging_on:
                 continue
-            if self.logging_on and self.categories is not None and category not in self.categories \
+            if selectable and self.logging_on and self.categories is not None and category not in self.categories \
                     and status < Status.ERROR:
                 continue
             out.append(b"%c%s\0%s\0" % (48 + status, category.encode(), message.replace("\0", " ").encode(
@@ -226,12 +228,12 @@ class Instance:
                 self.log(Status.WARNING, f"more than {MAX_PYTHON_WARNINGS} different Python warnings: "
                                          "no more are logged for this instance")
             else:
-                self.log(Status.WARNING, f"{w.category.__name__}: {w.message}")
+                self.log(Status.WARNING, f"{w.category.__name__}: {w.message}", selectable=True)
         return ok, result
 
     def _errors_since(self, n_before: int) -> bool:
         return any(m.status >= Status.ERROR for m in self.slave.log_queue[n_before:]) or \
-            any(s >= Status.ERROR for s, _, _ in self._log)
+            any(m[0] >= Status.ERROR for m in self._log)
 
     def _in_mode(self, function: str, *modes: Mode):
         if self.mode in modes:
@@ -325,7 +327,7 @@ class Instance:
     def free(self) -> None:
         with _lock:
             for m in self.slave.log_queue:      # the C half passes them on after this call
-                self.log(int(m.status), str(m.msg), m.category)
+                self.log(int(m.status), str(m.msg), m.category, selectable=True)
             self.slave = self.vars = None
 
     def last_successful_time(self) -> float:
