@@ -82,7 +82,8 @@ def test_ranges_and_lists_may_start_with_a_minus_sign(capsys, tmp_path):
     code, out, _ = run(capsys, "table", "--s", "5.8,5.85", "--y", "-2:0:1", "--out", str(out_file), "--quiet")
     assert code == 0
     from turnout_contact.table import ContactTable
-    assert list(ContactTable.load(out_file).y_grid) == [-2.0, -1.0, 0.0]
+    from turnout_contact import ContactModel
+    assert list(ContactTable.load(out_file, model=ContactModel()).y_grid) == [-2.0, -1.0, 0.0]
     code, _, err = run(capsys, "sweep", "--s", "5.8", "--y", "-1,1", "--yaw", "-0.5", "--out", str(tmp_path / "sw"),
                        "--no-progress")
     assert code == 0, err
