@@ -99,15 +99,32 @@ def test_table_nodes_give_the_exact_solve(model, table):
 def test_table_agrees_with_the_exact_solve_on_the_papers_grid(model, table):
     """Off-node points of the paper's grid (s step 0.01 m, y step 0.1 mm): the stated
     accuracy between nodes (table module docstring)."""
-    rows = [_compare(model, table, s, y, rel) for s in np.arange(5.46, 5.85, 0.03)
-            for y in np.arange(0.05, 8.0, 0.3) for rel in (True, False)]
+    points = [(s, y, rel) for s in np.arange(5.46, 5.85, 0.03) for y in np.arange(0.05, 8.0, 0.3)
+              for rel in (True, False)]
+    rows = [_compare(model, table, s, y, rel) for s, y, rel in points]
     worst = {k: max(r[k] for r in rows) for k in rows[0]}
     p95 = {k: float(np.percentile([r[k] for r in rows], 95)) for k in rows[0]}
     assert worst["share"] < 0.01 and worst["force"] < 0.01
-    assert worst["approach"] < 0.01 and worst["deflection"] < 0.01
+    # Where the exact solve itself jumps inside the cell (the rigid geometry splits a candidate
+    # off: the number of contacts changes and the approach steps, 0.016 mm at s = 5.62 m,
+    # y = 1.84 -> 1.86 mm), the table's blend lies between the two sides of the jump.
+    for (s, y, rel), r in zip(points, rows):
+        jump = _exact_jump_in_cell(model, table, s, y, rel)
+        assert r["approach"] < 0.01 + jump and r["deflection"] < 0.01 + jump, (s, y, rel, r, jump)
     assert worst["state"] == 0.0
     # where the dominant contact stays the same within the cell (95 % of the points)
     assert p95["point"] < 0.05 and p95["pressure"] < 0.05 and p95["area"] < 0.05, p95
+
+
+def _exact_jump_in_cell(model, table, s, y, rel, n=5):
+    """The largest step of the exact approach along a fine y ramp across the point's cell
+    where the number of contacts changes (0 where the exact solve is continuous there)."""
+    ys = table.y_grid
+    k = int(np.searchsorted(ys, y)) - 1
+    ramp = np.linspace(ys[k], ys[k + 1], 4 * n + 1)
+    sols = [model.solve(s, v, Q, relative_motion=rel, opposite_wheel=False) for v in ramp]
+    return max([abs(a.approach_mm - b.approach_mm) for a, b in zip(sols, sols[1:])
+                if len(a.contacts) != len(b.contacts)] + [0.0])
 
 
 def test_table_solution_has_the_solution_interface(model, table):

@@ -28,8 +28,9 @@ Accuracy (tested in tests/test_table.py, loads 30 to 130 kN, both modes):
   area are interpolated log-log in the approach from their tabulated values, within
   5 % of the exact solve's (ANALYN's area grows in steps as strips enter the patch).
 * between nodes (cells of 0.05 m x 0.1 mm, the paper's grid): switch share within
-  0.01, forces within 1 % of the load, approach and deflection within 0.01 mm, the
-  same state; dominant position and angle within 0.05 mm (rad), max pressure and
+  0.01, forces within 1 % of the load, approach and deflection within 0.01 mm (plus
+  the step of the exact solve itself where it jumps inside the cell: the rigid geometry
+  splitting a candidate off, 0.016 mm at s = 5.62 m, y = 1.85 mm), the same state; dominant position and angle within 0.05 mm (rad), max pressure and
   area within 5 % for 95 % of the points. The rest are cells where the dominant
   contact jumps (tread to flange) or a second contact appears: there its position,
   pressure and area are blended across the cell (up to the size of the jump).
