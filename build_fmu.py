@@ -27,7 +27,7 @@ SLAVE_SCRIPT = FMU_SRC / "switch_panel_contact_fmu.py"
 RUNTIME_PACKAGES = ("numpy", "scipy")   # what the FMU imports from the environment (pythonfmu is shipped)
 
 sys.path.insert(0, str(FMU_SRC))
-from fmu_support import doc_page, model_description, runtime_build  # noqa: E402
+from fmu_support import doc_page, fmu_archive, model_description, runtime_build  # noqa: E402
 
 
 def _project_meta() -> dict:
@@ -50,19 +50,6 @@ def _build_with_pythonfmu(out_dir: Path, project_files, doc_dir: Path) -> Path:
     return Path(FmuBuilder.build_FMU(SLAVE_SCRIPT, dest=out_dir, project_files=project_files,
                                      documentation_folder=doc_dir, canGetAndSetFMUstate=True,
                                      canSerializeFMUstate=True))
-
-
-def _rewrite_zip(fmu: Path, replace: dict[str, bytes | None], add: dict[str, bytes]):
-    """Rewrite the FMU archive: replace/delete members (None deletes) and add new ones."""
-    tmp = fmu.with_suffix(".tmp")
-    with zipfile.ZipFile(fmu) as src, zipfile.ZipFile(tmp, "w", zipfile.ZIP_DEFLATED) as dst:
-        for item in src.infolist():
-            data = replace.get(item.filename, src.read(item.filename))
-            if data is not None:
-                dst.writestr(item.filename, data)
-        for name, data in add.items():
-            dst.writestr(name, data)
-    tmp.replace(fmu)
 
 
 def build(out_dir: Path, solver_src: Path) -> Path:
@@ -93,9 +80,8 @@ def build(out_dir: Path, solver_src: Path) -> Path:
 
         with zipfile.ZipFile(fmu) as z:
             xml = z.read("modelDescription.xml")
-        _rewrite_zip(fmu, {"modelDescription.xml": model_description.postprocess(
-            xml, slave.VARIABLES, {"version": meta["version"], "author": meta["author"], "license": meta["license"]})},
-            {})
+        fmu_archive.rewrite(fmu, {"modelDescription.xml": model_description.postprocess(
+            xml, slave.VARIABLES, {"version": meta["version"], "author": meta["author"], "license": meta["license"]})})
 
     problems = _validate(fmu)
     if problems:

@@ -291,9 +291,6 @@ class SwitchPanelContact(Fmi2Slave):
             kw[k] = v * f
         if kw["load_N"] < 0.0:
             raise _BadInput(f"input wheel_load = {self.wheel_load!r} N is negative")
-        # before the tip / past the panel end: the library's rule and text, warned once per model
-        # (through the FMU runtime's warning log), in table mode too
-        self._model.note_range(kw["s_m"])
         kw["relative_motion"] = bool(self.relative_motion)
         return kw
 
@@ -392,6 +389,8 @@ class _TableSolver:
             self._warn_once("table_cover", f"solver_mode = 1: section_position = {s_m!r} m, lateral_displacement = "
                                            f"{y_mm / 1e3!r} m is outside the table; the exact solve is used there")
         else:
+            # the exact solve warns before the tip / past the panel end itself; the table does not
+            self.model.note_range(s_m)
             return self.table.solve(s_m, y_mm, load_N, self._K if relative_motion else None)
         return self.model.solve(s_m=s_m, y_mm=y_mm, load_N=load_N, yaw_mrad=yaw_mrad,
                                 relative_motion=relative_motion, opposite_wheel=False)

@@ -7,8 +7,6 @@ model states each unit once, where it documents the variable.
 from __future__ import annotations
 
 import re
-import shutil
-import tempfile
 import zipfile
 from pathlib import Path
 from xml.etree import ElementTree as ET
@@ -86,16 +84,12 @@ def finish_fmu(fmu: Path, units: dict[str, str] | None = None) -> None:
     """Rewrite the FMU's modelDescription.xml in place and fail loudly on validation findings."""
     from fmpy.validation import validate_fmu
 
+    from fmu_support import fmu_archive     # the project's own (build_models.py puts fmu_src on sys.path)
+
     fmu = Path(fmu)
-    with tempfile.TemporaryDirectory() as tmp:
-        out = Path(tmp) / fmu.name
-        with zipfile.ZipFile(fmu) as zin, zipfile.ZipFile(out, "w", zipfile.ZIP_DEFLATED) as zout:
-            for item in zin.infolist():
-                data = zin.read(item.filename)
-                if item.filename == "modelDescription.xml":
-                    data = finish_xml(data, units)
-                zout.writestr(item, data)
-        shutil.move(str(out), fmu)
+    with zipfile.ZipFile(fmu) as z:
+        xml = z.read("modelDescription.xml")
+    fmu_archive.rewrite(fmu, {"modelDescription.xml": finish_xml(xml, units)})
     problems = validate_fmu(str(fmu))
     if problems:
         raise RuntimeError(f"{fmu.name}: fmpy validate found problems:\n" + "\n".join(problems))

@@ -165,7 +165,7 @@ class Instance:
         self.instance_name, self.resources, self.visible = instance_name, resources, visible
         self.logging_on = logging_on
         self.categories = None          # None: all categories
-        self._log = []                  # (status, category, message)
+        self._log = []                  # (status, category, message, selectable)
         self._new_slave()
 
     def _new_slave(self):
@@ -187,13 +187,16 @@ class Instance:
         self.log(Status.ERROR, message)
         return Status.ERROR
 
+    def _take_slave_messages(self):
+        """Move what the slave logged (pythonfmu's log_queue) into this instance's queue."""
+        if self.slave is not None and self.slave.log_queue:
+            for m in self.slave.log_queue:
+                self.log(int(m.status), str(m.msg), m.category, selectable=True)
+            self.slave.log_queue.clear()
+
     def take_log(self) -> bytes:
         """The queued messages the host should see, as records for the C half."""
-        queue = self.slave.log_queue if self.slave is not None else None
-        if queue:
-            for m in queue:
-                self.log(int(m.status), str(m.msg), m.category, selectable=True)
-            queue.clear()
+        self._take_slave_messages()
         if not self._log:
             return b""
         out = []
@@ -326,8 +329,7 @@ class Instance:
 
     def free(self) -> None:
         with _lock:
-            for m in self.slave.log_queue:      # the C half passes them on after this call
-                self.log(int(m.status), str(m.msg), m.category, selectable=True)
+            self._take_slave_messages()     # the C half passes them on after this call
             self.slave = self.vars = None
 
     def last_successful_time(self) -> float:

@@ -22,6 +22,8 @@ import zipfile
 from dataclasses import dataclass
 from pathlib import Path
 
+from . import fmu_archive
+
 HERE = Path(__file__).parent
 C_SOURCES = ("python_embed.c", "fmi2_api.c")
 # Python's stable ABI for the calls into the Python half: fmi2_api.c may use nothing else
@@ -144,12 +146,7 @@ def install_runtime(fmu: Path) -> PythonRuntime:
     with tempfile.TemporaryDirectory(prefix="fmu_runtime_") as tmp:
         binary = Path(tmp) / f"{model_identifier}.so"
         rt = compile_runtime(model_identifier, guid, binary)
-        tmp_fmu = Path(tmp) / fmu.name
-        with zipfile.ZipFile(fmu) as src, zipfile.ZipFile(tmp_fmu, "w", zipfile.ZIP_DEFLATED) as dst:
-            for item in src.infolist():
-                if not item.filename.startswith("binaries/") and item.filename != f"resources/{RUNTIME_PY_RESOURCE}":
-                    dst.writestr(item, src.read(item.filename))
-            dst.write(binary, f"binaries/{PLATFORM}/{model_identifier}.so")
-            dst.write(RUNTIME_PY, f"resources/{RUNTIME_PY_RESOURCE}")
-        shutil.move(str(tmp_fmu), str(fmu))
+        fmu_archive.rewrite(fmu, {f"binaries/{PLATFORM}/{model_identifier}.so": binary.read_bytes(),
+                                  f"resources/{RUNTIME_PY_RESOURCE}": RUNTIME_PY.read_bytes()},
+                            drop=lambda name: name.startswith("binaries/"))
     return rt
