@@ -131,8 +131,8 @@ def assert_same_setup(geom: LocalGeometry, **kw):
     fast = AnalynContact(geom, **kw)
     assert fast.wells == ref.wells and fast.regions == ref.regions
     assert (fast._single, fast._sizes, fast._offsets) == (ref._single, ref._sizes, ref._offsets)
-    for name in ("_hmin", "_t_min", "_u", "_kappa", "_has_hertz", "_crest", "_merge_depth",
-                 "_parent", "_children"):
+    for name in ("_A", "_eps_x", "_eps_y", "_F", "_hmin", "_t_min", "_u", "_kappa", "_has_hertz", "_crest",
+                 "_merge_depth", "_parent", "_children"):  # the strips' factors too (_kernels.strip_factors)
         assert np.array_equal(getattr(fast, name), getattr(ref, name)), name
     for (hs, cum), (hs_ref, cum_ref) in zip(fast._ramps, ref._ramps, strict=True):
         assert np.array_equal(hs, hs_ref) and np.array_equal(cum, cum_ref)

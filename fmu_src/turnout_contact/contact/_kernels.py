@@ -426,3 +426,74 @@ def setup(h, eps_y, q, t, dt, min_prominence, merge_ratio):
     for w in range(nw):
         B[w] = _quadratic_at(t, h, i_min[w], 5)
     return wells, wi, i_min, wf, hs, cum, u, B
+
+
+@kernel
+def strip_factors(h, A, dt, step, min_curvature, table_L, table):
+    """``analyn.strip_factors``: ``(A, eps_x, eps_y, F)`` per strip, the lateral curvature the
+    second difference of h over ``step`` strips (``analyn.curvature_step``), the shape factors
+    interpolated in ``hertz.shape_factor_table``'s ``(table_L, table)``."""
+    n = h.size
+    s = step
+    B = np.empty(n)
+    for i in range(s, n - s):
+        B[i] = h[i + s] - 2.0 * h[i]
+        B[i] += h[i - s]
+    for i in range(s):
+        B[i] = B[s]
+    for i in range(n - s, n):
+        B[i] = B[n - s - 1]
+    scale = 0.5 / (s * dt) ** 2
+    A_out = np.empty(n)
+    L = np.empty(n)
+    for i in range(n):
+        A_out[i] = max(A[i], min_curvature)
+        L[i] = math.log(A_out[i] / max(B[i] * scale, min_curvature))
+    rows = _interp_rows(L, table_L, table)
+    return A_out, rows[0], rows[1], rows[2]
+
+
+@kernel
+def _interp_rows(x, xp, table):
+    """``np.interp(x, xp, row)`` for each row of ``table`` (numpy's formula and end values), one
+    search per query for all rows."""
+    n = xp.size
+    nr = table.shape[0]
+    out = np.empty((nr, x.size))
+    for i in range(x.size):
+        v = x[i]
+        if v != v:
+            for r in range(nr):
+                out[r, i] = v
+            continue
+        if v < xp[0]:
+            for r in range(nr):
+                out[r, i] = table[r, 0]
+            continue
+        if v >= xp[n - 1]:
+            for r in range(nr):
+                out[r, i] = table[r, n - 1]
+            continue
+        a, b = 0, n - 1  # xp[a] <= v < xp[b]
+        while b - a > 1:
+            mid = (a + b) >> 1
+            if xp[mid] <= v:
+                a = mid
+            else:
+                b = mid
+        for r in range(nr):
+            if xp[a] == v:
+                out[r, i] = table[r, a]
+            else:
+                out[r, i] = (table[r, a + 1] - table[r, a]) / (xp[a + 1] - xp[a]) * (v - xp[a]) + table[r, a]
+    return out
+
+
+@kernel
+def setup_field(h, A, t, dt, step, min_curvature, table_L, table, min_prominence, merge_ratio):
+    """:func:`strip_factors` and :func:`setup` in one call (what ``AnalynContact`` derives from its
+    separation field): ``(A, eps_x, eps_y, F, wells, wi, i_min, wf, hs, cum, u, B)``."""
+    A_f, eps_x, eps_y, F = strip_factors(h, A, dt, step, min_curvature, table_L, table)
+    q = eps_x * F
+    wells, wi, i_min, wf, hs, cum, u, B = setup(h, eps_y, q, t, dt, min_prominence, merge_ratio)
+    return A_f, eps_x, eps_y, F, wells, wi, i_min, wf, hs, cum, u, B

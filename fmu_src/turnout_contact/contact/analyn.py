@@ -63,7 +63,7 @@ from scipy.optimize import brentq
 from .. import accel
 from ..errors import InputError, NoContactError
 from ..validation import check_positive, check_real, check_real_array
-from .hertz import ELLIPSE_STRIPS, HertzContact, combined_modulus, hertz_shape_factors
+from .hertz import ELLIPSE_STRIPS, HertzContact, combined_modulus, hertz_shape_factors, shape_factor_table
 from .local import LocalGeometry
 from .patch import ContactPatch, index_runs
 
@@ -98,7 +98,7 @@ def strip_factors(h: np.ndarray, A: np.ndarray, dt: float):
     A(t)/B(t), B(t) the second difference of h over ``LATERAL_CURVATURE_STEP_MM`` (centred,
     shifted inward at the ends as CONTACT's), both floored at ``MIN_CURVATURE``."""
     n = h.size
-    s = min(max(1, round(LATERAL_CURVATURE_STEP_MM / dt)), (n - 1) // 2)
+    s = curvature_step(n, dt)
     B = np.empty(n)  # (slices: fancy indexing costs more than the arithmetic on these small arrays)
     np.subtract(h[2 * s:], 2.0 * h[s:n - s], out=B[s:n - s])
     B[s:n - s] += h[:n - 2 * s]
@@ -107,6 +107,13 @@ def strip_factors(h: np.ndarray, A: np.ndarray, dt: float):
     A = np.maximum(A, MIN_CURVATURE)
     eps_x, eps_y, F = hertz_shape_factors(np.log(A / np.maximum(B, MIN_CURVATURE)))
     return A, eps_x, eps_y, F
+
+
+def curvature_step(n: int, dt: float) -> int:
+    """Strips spanned by the second difference that gives a strip's lateral curvature (of n
+    strips of width dt): ``LATERAL_CURVATURE_STEP_MM`` in whole strips, at least one, at most
+    what the strips allow. (Also the numba ``strip_factors``'s.)"""
+    return min(max(1, round(LATERAL_CURVATURE_STEP_MM / dt)), (n - 1) // 2)
 
 
 class AnalynContact:
@@ -139,10 +146,10 @@ class AnalynContact:
         h, t = geom.h, geom.t
         self._h = h
         self._dt = dt = float((t[-1] - t[0]) / (t.size - 1))  # geom.dt
-        self._A, self._eps_x, self._eps_y, self._F = strip_factors(h, geom.A, dt)
         if accel.enabled():
             self._setup_kernel(geom, prominence)
             return
+        self._A, self._eps_x, self._eps_y, self._F = strip_factors(h, geom.A, dt)
         self._kdata = None  # the numba kernels' view of the tables, built on their first use
         self.wells = _find_wells(h, prominence)  # ((lo, hi_exclusive, i_min), ...)
         self.regions, self._crest, self._merge_depth, self._parent, self._children = _regions(
@@ -166,12 +173,15 @@ class AnalynContact:
         self._has_hertz = np.isfinite(self._kappa)
 
     def _setup_kernel(self, geom: LocalGeometry, prominence: float) -> None:
-        """The set-up of the numpy path by ``_kernels.setup``, straight into the packed layout of
-        ``_kernel_data``; the numpy path's per-region tables are views of it (``patch`` uses them)."""
+        """The set-up of the numpy path (``strip_factors`` included) by ``_kernels.setup_field``,
+        straight into the packed layout of ``_kernel_data``; the numpy path's per-region tables are
+        views of it (``patch`` uses them)."""
         K = _kernels_module()
         t = geom.t
-        wells, wi, i_min, wf, hs, cum, u, B = K.setup(
-            self._h, self._eps_y, self._eps_x * self._F, t, self._dt, prominence, MERGE_FLOOD_RATIO)
+        table_L, table = shape_factor_table()
+        (self._A, self._eps_x, self._eps_y, self._F, wells, wi, i_min, wf, hs, cum, u, B) = K.setup_field(
+            self._h, geom.A, t, self._dt, curvature_step(t.size, self._dt), MIN_CURVATURE, table_L, table,
+            prominence, MERGE_FLOOD_RATIO)
         self._crest, self._merge_depth = wf[:, K.CREST], wf[:, K.MERGE_DEPTH]
         self._parent, self._children = wi[:, K.PARENT], wi[:, K.LEFT:K.RIGHT + 1]
         if wi.shape[0] == 1:  # the usual single well: its tables are the whole arrays

@@ -25,7 +25,7 @@ from bisect import bisect_left
 
 import numpy as np
 from scipy.optimize import brentq
-from scipy.special import ellipkm1, elliprd
+from scipy.special import cython_special, ellipkm1, elliprd
 
 from ..errors import InputError
 from ..validation import check_positive, check_real, check_real_array
@@ -50,17 +50,29 @@ def ellipse_integrals(m1):
 
     ``K = K(1 - m1)``, ``D1 = (K - E)/m``, ``D2 = (E - m1 K)/m``; ``D1 + D2 = K``.
     """
-    m1 = np.asarray(m1, dtype=float)
-    K = ellipkm1(m1)
-    D1 = elliprd(0.0, m1, 1.0) / 3.0
-    D2 = m1 * elliprd(0.0, 1.0, m1) / 3.0
+    km1, rd = _special_for(m1)
+    if km1 is ellipkm1:
+        m1 = np.asarray(m1, dtype=float)
+    K = km1(m1)
+    D1 = rd(0.0, m1, 1.0) / 3.0
+    D2 = m1 * rd(0.0, 1.0, m1) / 3.0
     return K, D1, D2
 
 
 def curvature_ratio(m1):
     """``C_min / C_maj`` (>= 1) of the ellipse with ``m1 = (minor/major)^2``."""
     # D2 / (m1 D1) with the common factor m1/3 cancelled: K is not needed
-    return elliprd(0.0, 1.0, m1) / elliprd(0.0, m1, 1.0)
+    rd = _special_for(m1)[1]
+    return rd(0.0, 1.0, m1) / rd(0.0, m1, 1.0)
+
+
+def _special_for(x):
+    """``(ellipkm1, elliprd)`` for ``x``: scipy's ufuncs, or for one Python float the same
+    compiled functions through ``scipy.special.cython_special`` (the same values to the bit,
+    without a ufunc call's overhead: the Hertz fallback of every ANALYN contact calls them)."""
+    if type(x) is float:
+        return cython_special.ellipkm1, cython_special.elliprd
+    return ellipkm1, elliprd
 
 
 def solve_aspect(ratio: float) -> float:
@@ -241,6 +253,12 @@ _TABLE_L, _TABLE = _build_factor_table()
 _TABLE_L_LIST, _LOG_M1_LIST, _LOG_RHO_LIST = _TABLE_L.tolist(), _LOG_M1.tolist(), _LOG_RHO.tolist()
 #: range of log(A/B) covered by the table; beyond it values are clamped
 TABLE_LOG_RATIO_LIMIT = float(_TABLE_L[-1])
+
+
+def shape_factor_table() -> tuple[np.ndarray, np.ndarray]:
+    """``(log_ratio, table)`` behind :func:`hertz_shape_factors`: the increasing abscissa
+    ``log(A/B)`` and the rows eps_x, eps_y, F_x on it (3, n), for compiled code."""
+    return _TABLE_L, _TABLE
 
 
 def hertz_shape_factors(log_ratio):

@@ -3,7 +3,8 @@
 Much of a solve is Python (and numpy on small arrays), so threads would share
 one interpreter lock: the cores are used by processes. Each worker
 builds its model once (``solve_chunk.model_for``) and keeps it for the chunks
-it is given; the rows come back here, where the chunk files are written.
+it is given; what it makes of a chunk (a sweep's: the typed rows, its chunk file
+written there, ``runner.stored_chunk``) comes back here.
 
 The pool is a few processes, each with its own pipe, rather than a
 ``ProcessPoolExecutor``: workers share no queue and no lock, so one can be ended
@@ -39,15 +40,17 @@ class WorkerError(TurnoutContactError, RuntimeError):
     """A worker process failed or ended without returning its chunk (killed, out of memory)."""
 
 
-def run_on_processes(chunks, workers: int, on_done) -> None:
-    """Solve every chunk on ``workers`` processes, calling ``on_done(chunk, rows)`` as each finishes."""
+def run_on_processes(chunks, workers: int, on_done, job=solve_chunk) -> None:
+    """Solve every chunk on ``workers`` processes, calling ``on_done(chunk, job(chunk))`` here as
+    each finishes (``job``: the rows of ``solve_chunk`` by default; any picklable function of a
+    chunk)."""
     todo = list(chunks)
     pool = []   # (process, connection); filled as they start, so cleanup sees every one
     try:
         with _sigint_blocked():
             # a worker forked with SIGINT blocked sets it to ignored before it can arrive
             for _ in range(min(int(workers), len(todo))):
-                pool.append(_start_worker())
+                pool.append(_start_worker(job))
         busy = {}   # connection -> chunk
         for proc, conn in pool:
             if todo:
@@ -70,18 +73,18 @@ def run_on_processes(chunks, workers: int, on_done) -> None:
             _stop(pool)
 
 
-def _start_worker():
+def _start_worker(job):
     # fork where there is one: a worker starts in milliseconds with the solver already imported
     method = "fork" if "fork" in multiprocessing.get_all_start_methods() else None
     ctx = multiprocessing.get_context(method)
     here, there = ctx.Pipe(duplex=True)
-    proc = ctx.Process(target=_worker_main, args=(there,), daemon=True, name="turnout-sweep-worker")
+    proc = ctx.Process(target=_worker_main, args=(there, job), daemon=True, name="turnout-sweep-worker")
     proc.start()
     there.close()
     return proc, here
 
 
-def _worker_main(conn) -> None:
+def _worker_main(conn, job) -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     if hasattr(signal, "pthread_sigmask"):
         signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
@@ -93,7 +96,7 @@ def _worker_main(conn) -> None:
         if chunk is None:
             return
         try:
-            reply = (True, solve_chunk(chunk))
+            reply = (True, job(chunk))
         except Exception as exc:  # noqa: BLE001 - reported by the parent
             # as text: not every exception can be unpickled there
             reply = (False, f"{type(exc).__name__}: {exc}")

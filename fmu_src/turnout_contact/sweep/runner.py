@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field
+from functools import partial
 from pathlib import Path
 
 from .. import interrupts
@@ -76,8 +77,14 @@ def run_sweep(spec: SweepSpec, out=None, scheduler: str | None = None, workers: 
             done[chunk.index] = rows
 
         def arrived(chunk, rows):
-            """A chunk solved by a worker: its rows come all at once."""
+            """A chunk solved by a Dask worker: its rows come all at once."""
             finished(chunk, rows)
+            bar.update(chunk.n_rows)
+
+        def stored(chunk, payload):
+            """A chunk a worker process solved, typed and saved (``stored_chunk``)."""
+            interrupts.check()
+            done[chunk.index], lines[chunk.index] = payload
             bar.update(chunk.n_rows)
 
         if todo and client is None and scheduler in ("processes", "local"):
@@ -85,7 +92,7 @@ def run_sweep(spec: SweepSpec, out=None, scheduler: str | None = None, workers: 
             # in the disk cache) instead of each compiling them for seconds
             warm_up(todo[0])
         if todo and client is None and scheduler == "processes":
-            run_on_processes(todo, workers, arrived)
+            run_on_processes(todo, workers, stored, job=partial(stored_chunk, store=store))
         elif todo and (scheduler or client is not None):
             _run_distributed(todo, scheduler, workers, client, arrived)
         else:
@@ -109,6 +116,14 @@ def run_sweep(spec: SweepSpec, out=None, scheduler: str | None = None, workers: 
         result.files.append(Path(out) / f"{TABLE_NAME}.json")
         write_run_json(result.files[-1], spec, result, sched, workers)
     return result
+
+
+def stored_chunk(chunk, store) -> tuple[list[dict], str | None]:
+    """``(rows, csv_lines)`` of a chunk solved, typed and written to ``store``: what a worker
+    process does with its chunk, so that this process only gathers the rows (typing them and
+    formatting their CSV lines here would take a core from the workers)."""
+    rows = normalised(solve_chunk(chunk))
+    return rows, store.save(chunk.key, rows)
 
 
 def _run_distributed(todo, scheduler, workers, client, on_done):
