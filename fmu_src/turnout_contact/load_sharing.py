@@ -364,6 +364,8 @@ def _compiled_share(laws: list[ForceLaw], load_N: float, K: float | None, rel_to
     S = _kernels_module()
     load = float(load_N)
     out = np.empty((2, len(laws)))
+    # the first-touching law sets the closure scale: the root find always reaches it first
+    min(laws, key=_gap_of).build()
     while True:
         info, a, f = _packed(laws)
         if info is None:
@@ -379,6 +381,10 @@ def _compiled_share(laws: list[ForceLaw], load_N: float, K: float | None, rel_to
     fixed = [i for i, law in enumerate(laws) if law.candidate.rail == "switch"]
     contacts = tuple(shared_contact(laws[i], closure[i], normal[i]) for i in moving + fixed)
     return LoadShare(approach_mm=d, stock_deflection_mm=w, contacts=contacts, load_N=load)
+
+
+def _gap_of(law: ForceLaw) -> float:
+    return law.candidate.gap_mm
 
 
 def _packed(laws: list[ForceLaw]):

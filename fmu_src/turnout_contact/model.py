@@ -314,8 +314,9 @@ class ContactModel:
                         np.broadcast_arrays(s_m, y_mm, load_N, yaw_mrad))
         relative_motion = _check_flag("relative_motion", relative_motion)
         opposite_wheel = _check_flag("opposite_wheel", opposite_wheel)
-        for k in range(s.size):
-            _check_case(s[k], y[k], psi[k], q[k], None)
+        if not _cases_valid(s, y, psi, q):
+            for k in range(s.size):     # the first bad value, named as a single solve names it
+                _check_case(s[k], y[k], psi[k], q[k], None)
         if s.size:
             self.note_range(float(s.min()))
             self.note_range(float(s.max()))
@@ -409,14 +410,26 @@ def _result(c: SharedContact) -> ContactResult:
                          x_offset_mm=cand.x_offset_mm, law=c.law)
 
 
+#: the range of a wheel load (N), closed: both wheels' loads
+LOAD_RANGE_N = (0.0, MAX_LOAD_N)
+
+
 def _check_case(s_m, y_mm, yaw_mrad, load_N, opposite_load_N):
     s_m = check_real("s_m", s_m)
     y_mm = check_real("y_mm", y_mm)
     yaw_mrad = check_real("yaw_mrad", yaw_mrad)
-    load_N = check_real("load_N", load_N, lo=0.0, hi=MAX_LOAD_N)
+    load_N = check_real("load_N", load_N, *LOAD_RANGE_N)
     if opposite_load_N is not None:
-        opposite_load_N = check_real("opposite_load_N", opposite_load_N, lo=0.0, hi=MAX_LOAD_N)
+        opposite_load_N = check_real("opposite_load_N", opposite_load_N, *LOAD_RANGE_N)
     return s_m, y_mm, yaw_mrad, load_N, opposite_load_N
+
+
+def _cases_valid(s, y, psi, q) -> bool:
+    """True when every case of a batch (float arrays) passes ``_check_case``: all finite, the
+    loads in ``LOAD_RANGE_N`` (one screen for the batch; a False is told by ``_check_case``)."""
+    lo, hi = LOAD_RANGE_N
+    return bool(np.isfinite(s).all() and np.isfinite(y).all() and np.isfinite(psi).all()
+                and ((q >= lo) & (q <= hi)).all())
 
 
 def solve(s_m: float, y_mm: float, load_N: float, yaw_mrad: float = 0.0, relative_motion: bool = True,

@@ -456,10 +456,12 @@ def strip_factors(h, A, dt, step, min_curvature, table_L, table):
 @kernel
 def _interp_rows(x, xp, table):
     """``np.interp(x, xp, row)`` for each row of ``table`` (numpy's formula and end values), one
-    search per query for all rows."""
+    search per query for all rows, starting from the previous query's cell (neighbouring strips
+    have close curvature ratios)."""
     n = xp.size
     nr = table.shape[0]
     out = np.empty((nr, x.size))
+    a = 0
     for i in range(x.size):
         v = x[i]
         if v != v:
@@ -474,7 +476,22 @@ def _interp_rows(x, xp, table):
             for r in range(nr):
                 out[r, i] = table[r, n - 1]
             continue
-        a, b = 0, n - 1  # xp[a] <= v < xp[b]
+        # a cell [a, b) with xp[a] <= v < xp[b], galloping out from the previous one
+        b = a + 1
+        if xp[a] <= v:
+            step = 1
+            while b < n - 1 and xp[b] <= v:
+                a = b
+                b = min(b + step, n - 1)
+                step *= 2
+        else:
+            step = 1
+            b = a
+            a = max(a - step, 0)
+            while a > 0 and xp[a] > v:
+                b = a
+                step *= 2
+                a = max(a - step, 0)
         while b - a > 1:
             mid = (a + b) >> 1
             if xp[mid] <= v:
