@@ -1,23 +1,32 @@
 """Benchmark of the static solve: median time of one full solve (both modes) and of a batch.
 
     python benchmarks/bench_solve.py [--profile]
+    python benchmarks/bench_solve.py --compare OTHER/fmu_src --repeat 3   # side by side, with ratios
 
 Prints figures and ratios; it asserts nothing (speed targets live here, not in tests).
-Target (issue 4): under 1 ms per solve on one core with the defaults.
+Targets (issue 13): one solve of a new case, both modes, 0.3 ms with numba, 1 ms without
+(``TURNOUT_CONTACT_NUMBA=0``). ``--compare`` runs each tree in its own fresh process,
+alternating, and keeps the best of the rounds (the machine is shared: numbers vary by
++-30 %; the batch is also timed in CPU seconds, which other processes disturb less).
 """
 from __future__ import annotations
 
 import argparse
 import cProfile
+import json
+import os
 import pstats
 import statistics
+import subprocess
+import sys
 import time
+from pathlib import Path
 
 import numpy as np
 
-from turnout_contact import ContactModel
-
-TARGET_MS = 1.0
+HERE = Path(__file__).resolve().parents[1] / "fmu_src"
+TARGET_MS = {True: 0.3, False: 1.0}      # per new case, both modes: numba, numpy
+SINGLE_CASES = 400
 
 
 def _cases(n: int, seed: int = 0):
@@ -25,21 +34,15 @@ def _cases(n: int, seed: int = 0):
     return rng.uniform(5.2, 6.2, n), rng.uniform(0.0, 9.0, n)
 
 
-SINGLE_CASES = 400
-
-
-def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__)
-    ap.add_argument("--n", type=int, default=1000, help="batch size (default 1000)")
-    ap.add_argument("--profile", action="store_true", help="print where the time goes")
-    args = ap.parse_args()
+def measure(n_batch: int) -> dict:
+    """The figures (ms) of this process's tree."""
+    from turnout_contact import ContactModel, accel
     model = ContactModel()
     for s in np.arange(5.2, 6.21, 0.01):  # panel sections built once (cached per s in real use too)
         model.geometry.section(round(s, 2))
-    #: single cases (400: 200 both modes, 200 panel side) apart from the batch of --n
-    s, y = _cases(max(args.n, SINGLE_CASES))
+    s, y = _cases(max(n_batch, SINGLE_CASES))
     s = np.round(s, 2)
-
+    model.solve(5.5, 3.0, 80e3)   # kernels loaded
     # one full solve: new geometry + force laws + both modes (nothing cached for the case)
     singles = []
     for k in range(200):
@@ -62,29 +65,79 @@ def main() -> None:
     fresh = ContactModel()
     for v in np.unique(s):
         fresh.geometry.section(v)
-    t = time.perf_counter()
-    s, y = s[:args.n], y[:args.n]
+    fresh.solve(5.5, 3.0, 80e3)
+    s, y = s[:n_batch], y[:n_batch]
+    t, c = time.perf_counter(), time.process_time()
     fresh.solve_many(s, y, 80e3, relative_motion=True, opposite_wheel=False)
     fresh.solve_many(s, y, 80e3, relative_motion=False, opposite_wheel=False)
-    batch_ms = (time.perf_counter() - t) * 1e3
+    batch_ms, batch_cpu_ms = (time.perf_counter() - t) * 1e3, (time.process_time() - c) * 1e3
+    return {"numba": accel.enabled(),
+            "one full solve, both modes": statistics.median(singles),
+            "one new case, one mode, panel side (FMU step)": statistics.median(panel_side),
+            "load sharing only (laws cached)": statistics.median(loaded),
+            f"batch of {n_batch}, both modes, per case (sweep)": batch_ms / n_batch,
+            f"batch of {n_batch}, both modes, per case, CPU": batch_cpu_ms / n_batch}
 
-    med = statistics.median(singles)
-    print(f"one full solve, both modes (geometry + laws + 2 load sharings): median {med:.2f} ms "
-          f"({med / 2:.2f} ms per mode; target {TARGET_MS} ms per solve, ratio {med / 2 / TARGET_MS:.1f})")
-    print(f"one new case, one mode, panel side only (the FMU exact step):  median {statistics.median(panel_side):.2f} ms")
-    print(f"load sharing only (geometry and laws cached):                 median {statistics.median(loaded):.3f} ms")
-    print(f"batch of {args.n} cases, both modes, panel side (as a sweep):   {batch_ms:.0f} ms total, "
-          f"{batch_ms / args.n:.2f} ms per case")
+
+def child(src: str, n_batch: int) -> dict:
+    env = dict(os.environ, PYTHONPATH=src)
+    r = subprocess.run([sys.executable, __file__, "--child", "--n", str(n_batch)], check=True,
+                       capture_output=True, text=True, env=env)
+    return json.loads(r.stdout.strip().splitlines()[-1])
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--n", type=int, default=1000, help="batch size (default 1000)")
+    ap.add_argument("--profile", action="store_true", help="print where the time goes")
+    ap.add_argument("--compare", metavar="FMU_SRC", help="another tree's fmu_src, measured alongside")
+    ap.add_argument("--repeat", type=int, default=1, help="alternating rounds with --compare (best kept)")
+    ap.add_argument("--child", action="store_true", help=argparse.SUPPRESS)
+    args = ap.parse_args()
+    if args.child:
+        print(json.dumps(measure(args.n)))
+        return
+    if args.compare:
+        trees = {"other": str(Path(args.compare).resolve()), "this": str(HERE)}
+        best: dict = {name: {} for name in trees}
+        for _ in range(args.repeat):
+            for name, src in trees.items():
+                for k, v in child(src, args.n).items():
+                    best[name][k] = v if k == "numba" else min(v, best[name].get(k, v))
+        numba = best["this"].pop("numba")
+        best["other"].pop("numba")
+        print(f"ms, best of {args.repeat} alternating rounds; numba {'on' if numba else 'off'}")
+        print(f"{'figure':50s} {'other':>8s} {'this':>8s} {'other/this':>10s}")
+        for k, t in best["this"].items():
+            o = best["other"][k]
+            print(f"{k:50s} {o:8.3f} {t:8.3f} {o / t:9.2f}x")
+        full = best["this"]["one full solve, both modes"]
+        print(f"target: one new case, both modes, {TARGET_MS[numba]} ms: {full:.3f} ms, "
+              f"ratio {full / TARGET_MS[numba]:.1f}")
+        return
+    sys.path.insert(0, str(HERE))
+    res = measure(args.n)
+    numba = res.pop("numba")
+    for k, v in res.items():
+        print(f"{k:50s} {v:8.3f} ms")
+    full = res["one full solve, both modes"]
+    print(f"target (numba {'on' if numba else 'off'}): {TARGET_MS[numba]} ms per new case, both modes; "
+          f"ratio {full / TARGET_MS[numba]:.1f}")
     if args.profile:
+        from turnout_contact import ContactModel
+        s, y = _cases(300, seed=1)
+        s = np.round(s, 2)
         prof = cProfile.Profile()
         m = ContactModel()
-        for v in np.unique(s[:300]):
+        for v in np.unique(s):
             m.geometry.section(v)
+        m.solve(5.5, 3.0, 80e3)
         prof.enable()
         for k in range(300):
             m.solve(s[k], y[k], 80e3)
+            m.solve(s[k], y[k], 80e3, relative_motion=False)
         prof.disable()
-        pstats.Stats(prof).sort_stats("tottime").print_stats(15)
+        pstats.Stats(prof).sort_stats("tottime").print_stats(20)
 
 
 if __name__ == "__main__":

@@ -4,6 +4,10 @@
     python benchmarks/bench_sweep.py                 # 21 x 61 grid, both modes
     python benchmarks/bench_sweep.py --fig13         # the paper's Figure 13 grid (101 x 121, both modes)
     python benchmarks/bench_sweep.py --profile 20    # also a cProfile of the in-process run (top 20)
+    python benchmarks/bench_sweep.py --command [--compare OTHER/fmu_src] [--repeat 3]
+        # the Figure 13 command as a user runs it (default scheduler), in fresh processes:
+        # wall time, the solving seconds it reports and the CPU seconds of it and its workers;
+        # with --compare another tree's alongside (alternating rounds, best kept), with ratios
 
 Prints figures and ratios; it is not a timed test. Every run starts cold (fresh
 models, no chunk files); the cluster's start-up is timed apart from its run.
@@ -77,13 +81,67 @@ def on_local_cluster(spec, workers: int):
     return result, dt, startup
 
 
+FIG13_COMMAND = ["sweep", "--s", "5.2:6.2:0.01", "--y", "0:12:0.1", "--both-modes", "--no-progress"]
+#: issue 13's targets for the Figure 13 command: seconds of solving, seconds of the whole command
+TARGET_SOLVING_S, TARGET_COMMAND_S = 3.0, 5.0
+
+
+def command_run(src: str) -> dict:
+    """The Figure 13 command on the tree ``src`` in a fresh process: wall, solving and CPU seconds."""
+    import json
+    import resource
+    import subprocess
+    import tempfile
+    env = dict(os.environ, PYTHONPATH=src)
+    with tempfile.TemporaryDirectory() as d:
+        before = resource.getrusage(resource.RUSAGE_CHILDREN)
+        t0 = time.perf_counter()
+        subprocess.run([sys.executable, "-m", "turnout_contact", *FIG13_COMMAND, "--out", d], check=True,
+                       capture_output=True, env=env)
+        wall = time.perf_counter() - t0
+        after = resource.getrusage(resource.RUSAGE_CHILDREN)
+        record = json.loads((Path(d) / "sweep.json").read_text())
+    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+    return {"command wall (s)": wall, "solving, as reported (s)": record["seconds"],
+            "CPU of command + workers (s)": cpu, "scheduler": record["scheduler"]}
+
+
+def commands(compare: str | None, repeat: int) -> int:
+    here = str(Path(__file__).resolve().parents[1] / "fmu_src")
+    trees = {"this": here} if not compare else {"other": str(Path(compare).resolve()), "this": here}
+    best: dict = {name: {} for name in trees}
+    for _ in range(repeat):
+        for name, src in trees.items():
+            for k, v in command_run(src).items():
+                best[name][k] = v if k == "scheduler" else min(v, best[name].get(k, v))
+    print(f"turnout-contact {' '.join(FIG13_COMMAND)} --out DIR; best of {repeat}; {os.cpu_count()} CPUs; "
+          f"scheduler {best['this'].pop('scheduler')}")
+    names = list(trees)
+    if compare:
+        best["other"].pop("scheduler")
+    print(f"{'figure':32s} " + " ".join(f"{n:>8s}" for n in names) + ("   other/this" if compare else ""))
+    for k in best["this"]:
+        vals = [best[n][k] for n in names]
+        ratio = f"   {vals[0] / vals[1]:9.2f}x" if compare else ""
+        print(f"{k:32s} " + " ".join(f"{v:8.2f}" for v in vals) + ratio)
+    t = best["this"]
+    print(f"targets: solving {TARGET_SOLVING_S} s (ratio {t['solving, as reported (s)'] / TARGET_SOLVING_S:.2f}), "
+          f"command {TARGET_COMMAND_S} s (ratio {t['command wall (s)'] / TARGET_COMMAND_S:.2f})")
+    return 0
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--fig13", action="store_true", help="the paper's Figure 13 grid")
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--profile", type=int, default=0, metavar="TOP", help="cProfile the in-process run")
     ap.add_argument("--skip-dask", action="store_true")
+    ap.add_argument("--command", action="store_true", help="time the Figure 13 command itself")
+    ap.add_argument("--compare", metavar="FMU_SRC", help="with --command: another tree alongside")
+    ap.add_argument("--repeat", type=int, default=1, help="with --command: alternating rounds")
     args = ap.parse_args()
+    if args.command:
+        return commands(args.compare, args.repeat)
     spec = spec_for(args.fig13)
     n = spec.n_rows
     print(f"grid: {len(spec.s)} sections x {len(spec.y)} displacements x 2 modes = {n} rows, "
