@@ -40,7 +40,7 @@ def check_real_array(name: str, value) -> np.ndarray:
         arr = np.asarray(value, dtype=float)
     except (TypeError, ValueError):
         raise InputError(name, value, "expected real numbers") from None
-    if arr.size and not np.all(np.isfinite(arr)):
+    if arr.size and not np.isfinite(arr).all():    # (the method: np.all's wrapper costs more on small arrays)
         bad = arr[~np.isfinite(arr)].flat[0]
         raise InputError(name, float(bad), "contains a non-finite value")
     return arr
