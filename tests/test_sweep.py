@@ -195,6 +195,12 @@ def test_worker_processes_give_the_in_process_rows(swept, tmp_path):
     record = json.loads((tmp_path / "sweep.json").read_text())
     assert record["workers"] == 2
     assert len(list((tmp_path / "chunks").glob("*.csv"))) == len(spec.chunks())
+    # the workers wrote the chunk files themselves: a second run reuses every one, same table
+    first = (tmp_path / "sweep.csv").read_text()
+    assert main(["sweep", "--s", "5.6,5.8,6.0", "--y", "0,3,8.5,12", "--load", "60000,80000", "--both-modes",
+                 "--s-per-chunk", "1", "--scheduler", "processes", "--out", str(tmp_path), "--no-progress"]) == 0
+    assert json.loads((tmp_path / "sweep.json").read_text())["chunks"]["reused"] == len(spec.chunks())
+    assert (tmp_path / "sweep.csv").read_text() == first
 
 
 def test_unknown_scheduler_is_a_usage_error(tmp_path, capsys):
