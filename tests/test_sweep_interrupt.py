@@ -221,3 +221,38 @@ def test_interrupt_in_the_parent_ends_every_worker_at_once():
         run_on_processes(spec.chunks(), 2, on_done)
     assert time.monotonic() - t0 < 30
     assert multiprocessing.active_children() == []
+
+
+def _write_slowly(chunk, folder):
+    """A worker's job: the first chunk at once, the second one's file written for ever."""
+    from turnout_contact.sweep.result_table import atomic_path
+    if chunk.index == 0:
+        return []
+    with atomic_path(folder / "chunk.csv") as tmp:
+        tmp.write_text("half a chunk\n")
+        time.sleep(60)
+
+
+def test_a_worker_ended_while_writing_its_chunk_leaves_no_temporary_file(tmp_path):
+    """Workers write their chunk files (``runner.stored_chunk``): one ended by the parent mid-write
+    (SIGTERM after a Ctrl-C) removes its temporary file on the way out."""
+    import functools
+    import multiprocessing
+
+    from turnout_contact.sweep import SweepSpec
+    from turnout_contact.sweep.process_runner import run_on_processes
+
+    spec = SweepSpec(s=(5.6, 5.8), y=(0.0,), load=(80e3,), modes=(True,), model={"panel": "cn60_18"},
+                     s_per_chunk=1)
+
+    def on_done(chunk, rows):
+        end = time.monotonic() + 30
+        while not list(tmp_path.glob("*.tmp*")) and time.monotonic() < end:
+            time.sleep(0.005)
+        assert list(tmp_path.glob("*.tmp*")), "the second worker never started writing"
+        raise KeyboardInterrupt   # the Ctrl-C lands while the other worker writes
+
+    with pytest.raises(KeyboardInterrupt):
+        run_on_processes(spec.chunks(), 2, on_done, job=functools.partial(_write_slowly, folder=tmp_path))
+    assert multiprocessing.active_children() == []
+    assert list(tmp_path.iterdir()) == []

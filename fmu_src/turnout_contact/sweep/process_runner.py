@@ -86,6 +86,7 @@ def _start_worker(job):
 
 def _worker_main(conn, job) -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, _leave)
     if hasattr(signal, "pthread_sigmask"):
         signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
     while True:
@@ -101,6 +102,13 @@ def _worker_main(conn, job) -> None:
             # as text: not every exception can be unpickled there
             reply = (False, f"{type(exc).__name__}: {exc}")
         conn.send(reply)
+
+
+def _leave(signum, frame):
+    """A worker's SIGTERM (``_stop`` ending the run): leave by an exception, so that a file the
+    job is writing (a sweep's chunk file, ``result_table.atomic_path``) is removed, not left
+    under its temporary name."""
+    raise SystemExit(128 + signum)
 
 
 def _stop(pool) -> None:
