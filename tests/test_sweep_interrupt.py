@@ -130,10 +130,14 @@ def finish(out: Path) -> str:
 def test_ctrl_c_early_mid_run_and_while_writing_ends_cleanly_and_resumes(tmp_path):
     runs = 0
     # early: while the solver is imported and the model built (no chunk yet)
-    for k, delay in enumerate((0.15, 0.4, 0.8, 1.5)):
+    # (the run is over in about 1.5 s on a quiet machine: the last moment must come well before)
+    for k, delay in enumerate((0.15, 0.4, 0.6, 0.8)):
         out = tmp_path / f"early{k}"
         proc = start(out)
         time.sleep(delay)
+        if proc.poll() is not None:   # ended before the moment came (a very fast machine)
+            assert proc.returncode == 0
+            continue
         interrupt(proc, twice=(k == 2))
         assert_ended_cleanly(proc, out)
         runs += 1
