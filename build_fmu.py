@@ -8,7 +8,9 @@ FmuBuilder (the slave stays a pythonfmu Fmi2Slave), give the FMU the project's o
 runtime (fmu_support/runtime_build.py: compiled with the system C compiler; the build
 fails with the reason if there is none), complete modelDescription.xml (units, ranges,
 InitialUnknowns, ...), add the byte code of the shipped Python files (fmu_support/byte_code.py:
-a first instance then does not compile them), then validate with fmpy. Any validation finding fails the build
+a first instance then does not compile them), then validate with fmpy. Where numba is
+installed, the solver's kernels are compiled ahead of time into the FMU (fmu_support/kernel_export.py,
+cached by their sources in $XDG_CACHE_HOME/turnout-contact/fmu-kernels); else the FMU runs numpy. Any validation finding fails the build
 (exit status 1). --bundle-dependencies also puts the installed run-time packages into
 resources/ (fmu_support/dependency_bundle.py): the FMU then needs only a CPython of the
 build's minor version with its shared library.
@@ -31,7 +33,8 @@ SLAVE_SCRIPT = FMU_SRC / "switch_panel_contact_fmu.py"
 RUNTIME_PACKAGES = ("numpy", "scipy")   # what the FMU imports from the environment (pythonfmu is shipped)
 
 sys.path.insert(0, str(FMU_SRC))
-from fmu_support import byte_code, dependency_bundle, doc_page, fmu_archive, model_description, runtime_build  # noqa: E402
+from fmu_support import (byte_code, dependency_bundle, doc_page, fmu_archive, kernel_export,  # noqa: E402
+                         model_description, runtime_build)
 
 
 def _project_meta() -> dict:
@@ -46,7 +49,9 @@ def _stage(stage: Path, solver_src: Path) -> list[Path]:
     shutil.copytree(solver_src, pkg, ignore=shutil.ignore_patterns("__pycache__", "*.pyc", "*.egg-info"))
     req = stage / "requirements.txt"
     req.write_text("".join(f"{p}=={md.version(p)}\n" for p in RUNTIME_PACKAGES))
-    return [pkg, req, _default_section_grid(stage)]
+    grid = _default_section_grid(stage)
+    print(f"compiled kernels: {kernel_export.ship(pkg, solver_src, grid)}")
+    return [pkg, req, grid]
 
 
 def _default_section_grid(stage: Path) -> Path:

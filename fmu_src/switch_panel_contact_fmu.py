@@ -319,7 +319,11 @@ class SwitchPanelContact(Fmi2Slave):
                 raise _BadInput(f"parameter {n} = {v!r}{_unit_text(n)}: must be {need}")
         from turnout_contact import accel
         from turnout_contact.model import ContactModel
-        accel.disable()     # numpy only: numba would compile in every new extraction folder
+        # the kernels build_fmu.py compiled ahead of time (numba's JIT would compile in every new
+        # extraction folder); numpy where they do not fit this Python
+        why = accel.use_ahead_of_time()
+        if why:
+            self._note_once("kernels", f"the solver runs its numpy form (slower): {why}")
         kw = {k: float(getattr(self, n)) * f for k, (n, f) in _MODEL_MAP.items()}
         kw["panel"] = self._resource_path(self.panel)
         kw["wheel"] = self._resource_path(self.wheel_profile)
@@ -483,6 +487,11 @@ class SwitchPanelContact(Fmi2Slave):
     # -- logging ------------------------------------------------------------------------
     def _error(self, msg: str):
         self.log(msg, status=Fmi2Status.error, category="logStatusError")
+
+    def _note_once(self, key: str, msg: str):
+        if key not in self._warned:
+            self._warned.add(key)
+            self.log(msg, status=Fmi2Status.ok, category="logAll")
 
     def _warn_once(self, key: str, msg: str):
         if key not in self._warned:
