@@ -6,11 +6,12 @@ from __future__ import annotations
 
 import importlib.util
 import os
+import subprocess
 
 import numpy as np
 import pytest
 
-from fmu_util import run_fresh, session_fmu
+from fmu_util import PY, REPO, run_fresh, session_fmu
 
 pytestmark = pytest.mark.skipif(importlib.util.find_spec("numba") is None,
                                 reason="numba not installed: the FMU is built without compiled kernels")
@@ -65,3 +66,20 @@ def test_argument_of_another_kind_runs_the_python_form(tmp_path_factory):
     assert r["fallbacks"]["load_sharing_kernels:share"] == 3
     assert sum("kernel load_sharing_kernels:share: no compiled form" in w for w in r["warnings"]) == 1   # once
     assert "CPython 3.99.0" in r["refused"] and "this is CPython" in r["refused"]
+
+
+def test_a_rebuild_takes_the_compiled_kernels_from_the_cache(tmp_path_factory, tmp_path):
+    """Only the first build compiles: another build of the same kernels (here with model.py edited,
+    which compiles nothing in) copies the cached module (fmu_support/kernel_export.py)."""
+    import shutil
+    from fmu_util import SOLVER_SRC
+    session_fmu(tmp_path_factory)                 # built (and cached) once
+    changed = tmp_path / "solver" / "turnout_contact"
+    shutil.copytree(SOLVER_SRC, changed, ignore=shutil.ignore_patterns("__pycache__"))
+    with open(changed / "model.py", "a") as f:
+        f.write("\n# edited\n")
+    proc = subprocess.run([PY, str(REPO / "build_fmu.py"), "--out", str(tmp_path / "out"), "--solver-src",
+                           str(changed)], capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    line = next(l for l in proc.stdout.splitlines() if l.startswith("compiled kernels:"))
+    assert "from the cache" in line, line

@@ -90,44 +90,41 @@ class CompiledKernels:
 
 
 def _arguments_check(kinds: list):
-    checks = tuple(_check(k) for k in kinds)
-    n = len(checks)
+    """``fits(args)``: whether ``args`` are of the argument kinds ``kinds`` (manifest entries).
 
-    def fits(args) -> bool:
-        if len(args) != n:
-            return False
-        for check, a in zip(checks, args):
-            if not check(a):
-                return False
-        return True
-
-    return fits
+    One generated expression over all arguments: ``_case`` takes 23 arguments, tuples of arrays
+    among them, and a test function per argument cost 30 us a call, this 8 us."""
+    constants = {"ndarray": np.ndarray, "floating": np.floating, "integer": np.integer, "bool_": np.bool_}
+    terms = [f"len(args) == {len(kinds)}"] + [_condition(k, f"args[{i}]", constants) for i, k in enumerate(kinds)]
+    return eval("lambda args: " + " and ".join(terms), constants)   # noqa: S307 (text built here from the manifest's kinds)
 
 
-def _check(kind: dict):
-    """A test that a value is of the argument kind ``kind`` (a manifest entry)."""
+def _condition(kind: dict, x: str, constants: dict) -> str:
+    """A Python condition that ``x`` is of the argument kind ``kind`` (constants it names go into ``constants``)."""
     k = kind["kind"]
     if k == "array":
-        dtype, ndim, layout, writeable = np.dtype(kind["dtype"]), kind["ndim"], kind["layout"], kind["writeable"]
-        contiguous = {"C": "C_CONTIGUOUS", "F": "F_CONTIGUOUS"}.get(layout)
-        return lambda a: (type(a) is np.ndarray and a.dtype == dtype and a.ndim == ndim
-                          and (contiguous is None or a.flags[contiguous]) and a.flags.aligned
-                          and (a.flags.writeable or not writeable))    # read-only: only where compiled so
-    if k == "float":
-        dtype = np.dtype(kind["dtype"])
-        python = float if dtype == np.float64 else None
-        return lambda a: type(a) is python or (isinstance(a, np.floating) and a.dtype == dtype)
-    if k == "int":
-        dtype = np.dtype(kind["dtype"])
-        python = int if dtype == np.int64 else None
-        return lambda a: type(a) is python or (isinstance(a, np.integer) and a.dtype == dtype)
+        d = f"D{len(constants)}"
+        constants[d] = np.dtype(kind["dtype"])
+        flags = ["f.aligned"]
+        if kind["layout"] in ("C", "F"):
+            flags.append(f"f.{'c' if kind['layout'] == 'C' else 'f'}_contiguous")
+        if kind["writeable"]:           # read-only arrays fit both (an export compiled read-only only reads)
+            flags.append("f.writeable")
+        return (f"(type({x}) is ndarray and ({x}.dtype is {d} or {x}.dtype == {d}) and {x}.ndim == {int(kind['ndim'])}"
+                f" and (f := {x}.flags).{' and f.'.join(f[2:] for f in flags)})")
+    if k in ("float", "int"):
+        d = f"D{len(constants)}"
+        constants[d] = np.dtype(kind["dtype"])
+        python = {"float": ("float", "float64"), "int": ("int", "int64")}[k]
+        own = f"type({x}) is {python[0]} or " if constants[d] == np.dtype(python[1]) else ""
+        return f"({own}(isinstance({x}, {'floating' if k == 'float' else 'integer'}) and {x}.dtype == {d}))"
     if k == "bool":
-        return lambda a: type(a) is bool or type(a) is np.bool_
+        return f"(type({x}) is bool or type({x}) is bool_)"
     if k == "none":
-        return lambda a: a is None
+        return f"({x} is None)"
     if k == "tuple":
-        items = _arguments_check(kind["items"])
-        return lambda a: type(a) is tuple and items(a)
+        items = [_condition(item, f"{x}[{i}]", constants) for i, item in enumerate(kind["items"])]
+        return f"(type({x}) is tuple and len({x}) == {len(items)}" + "".join(f" and {c}" for c in items) + ")"
     raise ValueError(f"unknown argument kind {k!r} in {MANIFEST}")
 
 
