@@ -1,4 +1,5 @@
-"""The optional numba kernels: switched by the environment, off inside the FMU."""
+"""The optional numba kernels: switched by the environment; the FMU runs its own compiled form
+(tests/test_fmu_compiled_kernels.py), without numba."""
 from __future__ import annotations
 
 import subprocess
@@ -41,7 +42,8 @@ def test_disabled_kernels_are_plain_functions(monkeypatch):
 
 @pytest.mark.slow
 def test_fmu_never_imports_numba(tmp_path_factory):
-    """Even where the host's Python has numba, the FMU runs the numpy implementation."""
+    """Even where the host's Python has numba, the FMU does not import it (its kernels are compiled
+    ahead of time)."""
     pytest.importorskip("numba")
     fmu = str(session_fmu(tmp_path_factory))
     rows = [(0.0, 0.0, 5.5, 80e3), (0.5, 0.003, 5.8, 80e3), (1.0, 0.006, 6.1, 80e3)]

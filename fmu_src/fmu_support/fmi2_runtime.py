@@ -16,6 +16,9 @@ submodules, so that
   ``__import__`` maps the names of the packages shipped in ``resources/`` to their
   private copies (``bundled_import``);
 * the slave module runs once per process, not once per instance;
+* the solver's compiled kernels (``turnout_contact/_compiled_kernels.*.so``, built by
+  ``kernel_export.py``) load the same way, as a submodule of the private package: once per
+  process and build, never again for a later extraction folder;
 * a later extraction of the same build (fmpy unpacks every ``simulate_fmu`` into a new
   temporary folder and deletes it afterwards) keeps the loaded modules and points their
   packages' ``__path__`` at the folders that still exist, so lazy imports keep working.
