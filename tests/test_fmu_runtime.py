@@ -73,7 +73,7 @@ def test_a_host_with_its_own_turnout_contact_keeps_it_and_the_fmu_runs_its_own(f
 
 
 def test_the_fmu_leaves_the_hosts_own_library_settings_alone(fmu):
-    """The FMU runs numpy only; the host's own turnout_contact keeps its numba kernels."""
+    """The FMU runs its own compiled kernels (numba not imported); the host's own turnout_contact keeps its numba kernels."""
     pytest.importorskip("numba")
     r = _scenario("host_with_the_library", fmu=fmu, solver_parent=str(SOLVER_SRC.parent))
     assert r["before"] is True and r["after"] is True
