@@ -47,41 +47,61 @@ def ship(package: Path, solver_src: Path, section_grid: Path | None) -> str:
     if importlib.util.find_spec("numba") is None:
         return "numba is not installed here: the FMU runs the numpy kernels (pip install numba, then rebuild)"
     import numba
-    key = _cache_key(solver_src, numba.__version__)
-    cached = cache_dir() / key
-    how = f"from the cache ({cached})"
-    if not (cached / MANIFEST).is_file():
-        t0 = time.perf_counter()
+    cached = cache_dir() / _cache_key(solver_src, numba.__version__)
+    if (cached / MANIFEST).is_file():
+        return _copy(cached, package, f"from the cache ({cached})")
+    try:
         cached.parent.mkdir(parents=True, exist_ok=True)
-        tmp = Path(tempfile.mkdtemp(dir=cached.parent, prefix=".build_"))
-        try:
-            # from the package's own folder where it can (numba's cache of its kernels is there)
-            root = str(solver_src.parent if solver_src.name == package.name else package.parent)
-            kinds = tmp / "kinds.json"
-            grid = ["--section-grid", str(section_grid)] if section_grid is not None else []
-            steps = {}
-            for step, cmd in (("record", ["record", root, str(kinds), *grid]),
-                              ("compile", ["compile", root, str(kinds), str(tmp / "module")])):
-                proc = subprocess.run([sys.executable, __file__, *cmd], capture_output=True, text=True)
-                if proc.returncode != 0:
-                    return f"WARNING: not compiled ({step} failed), the FMU runs the numpy kernels: " \
-                           f"{proc.stderr.strip()[-2000:]}"
-                steps[step] = json.loads(proc.stdout.strip().splitlines()[-1])
+        work = Path(tempfile.mkdtemp(dir=cached.parent, prefix=".build_"))
+    except OSError as e:            # no cache to write: compile for this build only
+        cached, work = None, Path(tempfile.mkdtemp(prefix="fmu_kernels_"))
+        note = f", not cached ({e})"
+    try:
+        t0 = time.perf_counter()
+        steps = _compile(package, solver_src, section_grid, work)
+        if isinstance(steps, str):
+            return f"WARNING: not compiled ({steps}), the FMU runs the numpy kernels"
+        module = work / "module"
+        if cached is not None:
             try:
-                os.replace(tmp / "module", cached)   # whole or not at all (another build may have won the race)
+                os.replace(module, cached)   # whole or not at all (another build may have won the race)
             except OSError:
                 pass
-        finally:
-            shutil.rmtree(tmp, ignore_errors=True)
+            module, note = cached, f", cached in {cached}"
         c = steps["compile"]
-        how = (f"compiled in {time.perf_counter() - t0:.0f} s ({c['exports']} exports of {c['kernels']} kernels; "
-               f"recording {steps['record']['seconds']} s, numba.pycc {c['seconds']} s)"
-               + (f", not exported: {c['not_exported']}" if c["not_exported"] else "") + f", cached in {cached}")
+        return _copy(module, package,
+                     f"compiled in {time.perf_counter() - t0:.0f} s ({c['exports']} exports of {c['kernels']} kernels; "
+                     f"recording {steps['record']['seconds']} s, numba.pycc {c['seconds']} s)"
+                     + (f", not exported: {c['not_exported']}" if c["not_exported"] else "") + note)
+    finally:
+        shutil.rmtree(work, ignore_errors=True)
+
+
+def _compile(package: Path, solver_src: Path, section_grid: Path | None, work: Path):
+    """``record`` and ``compile`` into ``work/module``: their reports, or what failed."""
+    env = dict(os.environ)
+    if solver_src.name == package.name:
+        root = solver_src.parent        # numba's cache of its kernels is there
+    else:                               # the staged copy: nothing written into it
+        root = package.parent
+        env.update(NUMBA_CACHE_DIR=str(work / "numba_cache"), PYTHONDONTWRITEBYTECODE="1")
+    kinds = work / "kinds.json"
+    grid = ["--section-grid", str(section_grid)] if section_grid is not None else []
+    steps = {}
+    for step, args in (("record", [str(kinds), *grid]), ("compile", [str(kinds), str(work / "module")])):
+        proc = subprocess.run([sys.executable, __file__, step, str(root), *args], capture_output=True, text=True, env=env)
+        if proc.returncode != 0:
+            return f"{step} failed: {proc.stderr.strip()[-2000:]}"
+        steps[step] = json.loads(proc.stdout.strip().splitlines()[-1])
+    return steps
+
+
+def _copy(module: Path, package: Path, how: str) -> str:
     size = 0
-    for f in cached.iterdir():
+    for f in module.iterdir():
         shutil.copy2(f, package / f.name)
         size += f.stat().st_size
-    manifest = json.loads((cached / MANIFEST).read_text())
+    manifest = json.loads((module / MANIFEST).read_text())
     return f"{manifest['module']} ({size / 1e6:.1f} MB) {how}"
 
 
