@@ -80,6 +80,7 @@ def ship(package: Path, solver_src: Path, section_grid: Path | None) -> str:
 def _compile(package: Path, solver_src: Path, section_grid: Path | None, work: Path):
     """``record`` and ``compile`` into ``work/module``: their reports, or what failed."""
     env = dict(os.environ)
+    env.pop("TURNOUT_CONTACT_NUMBA", None)      # compiling needs the kernels as JIT dispatchers
     if solver_src.name == package.name:
         root = solver_src.parent        # numba's cache of its kernels is there
     else:                               # the staged copy: nothing written into it
@@ -265,7 +266,7 @@ def compile_module(recorded: dict, out_dir: Path) -> tuple[Path, dict]:
     import importlib
     from numba.pycc import CC
     from turnout_contact import accel
-    for name in recorded["modules"]:      # every module the workload defined kernels in
+    for name in recorded["modules"]:      # every module the workload imported (kernels defined)
         importlib.import_module(name)
     cc = CC(MODULE)
     cc.output_dir = str(out_dir)
@@ -301,7 +302,7 @@ def main(argv=None):
         recorder = _Recorder()
         accel.use_exports(recorder)
         n = _workload(args.section_grid)
-        modules = sorted({f.__module__ for f in accel.registry.values()})
+        modules = sorted(n for n in sys.modules if n.startswith("turnout_contact."))
         args.kinds.write_text(json.dumps({"kinds": recorder.kinds, "modules": modules,
                                           "unsupported": sorted(recorder.unsupported)}))
         print(json.dumps({"solves": n, "seconds": round(time.perf_counter() - t0, 1)}))
