@@ -73,7 +73,7 @@ def test_opening_is_the_definitions_within_roundings(panel, s):
     w = panel.width_table(s)
     delta = panel.planing_depth(s)
     y, z = shape.samples(w, delta)
-    surface = shape._unrounded(shape._sampled(w), delta)[1]
+    surface = shape._unrounded(shape._sampled(w), delta)
     ref = _opening_by_definition(surface, y[1] - y[0], shape.edge_radius_mm)
     assert np.max(ref - surface) > 0.05                # the rounding does cut corners here
     np.testing.assert_allclose(np.minimum(z, shape.bottom_z), np.minimum(ref, shape.bottom_z), rtol=0, atol=1e-13)

@@ -431,7 +431,7 @@ def _bisect(x, v, right):
 
 @accel.kernel
 def _ppoly(x, c, y):
-    """``profile._ppoly_at``: a non-extrapolating PPoly at one point (scipy's sum order)."""
+    """``profile.ppoly_at``: a non-extrapolating PPoly at one point (scipy's sum order)."""
     n = x.size
     if not (x[0] <= y and y <= x[n - 1]):   # also NaN
         return np.nan

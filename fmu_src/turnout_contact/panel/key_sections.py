@@ -24,6 +24,7 @@ import numpy as np
 from scipy.interpolate import PchipInterpolator
 
 from ..errors import InputError
+from ..profiles.profile import ppoly_at
 
 
 @dataclass(frozen=True)
@@ -47,6 +48,12 @@ class KeyTable:
             raise InputError(f"{self.name} interpolation", self.interpolation, "unknown", "'pchip' or 'linear'")
 
     def __call__(self, s_m) -> np.ndarray | float:
+        if isinstance(s_m, (float, int)):   # one position (every new section asks for it)
+            s = min(max(float(s_m), self.s[0]), self.s[-1])
+            if self.interpolation == "linear":
+                return float(np.interp(s, self.s, self.values))
+            spline = _pchip(self.s, self.values)
+            return ppoly_at(spline.x, spline.c, s)     # the array call's value, in floats
         s = np.clip(np.asarray(s_m, dtype=float), self.s[0], self.s[-1])
         if self.interpolation == "linear":
             out = np.interp(s, self.s, self.values)

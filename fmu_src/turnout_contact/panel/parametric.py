@@ -101,7 +101,8 @@ class ParametricPanel(SwitchPanel):
         if delta is None:
             delta = self.shape.delta_for_top(w, target)
         y, z = self.shape.samples(w, delta)
-        return Profile(y - w - self.gap_mm, z, kind="rail", name=f"{self.name} switch rail s={s_m:.6f} m")
+        # the samples are valid by construction (increasing y, finite heights): not checked again
+        return Profile.from_valid_samples(y - w - self.gap_mm, z, "rail", f"{self.name} switch rail s={s_m:.6f} m")
 
     def planing_depth(self, s_m) -> float:
         """The exact planing depth (mm) of the section at ``s`` (tip to last section):

@@ -34,6 +34,7 @@ import numpy as np
 from numpy.lib.stride_tricks import as_strided
 from scipy.optimize import brentq
 
+from .. import accel
 from ..profiles.profile import Profile
 
 #: lateral spacing of the section samples (mm)
@@ -43,7 +44,7 @@ DEPTH_TOL_MM = 1e-5
 #: first and most steps away from a depth guess stuck on a plateau (delta_near, mm)
 _BRACKET_STEP_MM, _BRACKET_STEPS = 0.01, 4
 #: stands for "no material" outside the section while rounding (mm below the top)
-_VOID_MM = 1.0e3
+VOID_MM = 1.0e3
 
 
 @dataclass(frozen=True)
@@ -62,48 +63,59 @@ class SectionShape:
 
     def samples(self, width: float, delta: float) -> tuple[np.ndarray, np.ndarray]:
         """``(y, z)`` of the section of ``width`` planed by ``delta`` (mm)."""
-        y, surface = self._unrounded(self._sampled(width), delta)
+        sampled = self._sampled(width)
+        y = sampled[0]
         if self.edge_radius_mm > 0:
-            surface = _opened(surface, y[1] - y[0], self.edge_radius_mm)
-        return y, np.minimum(surface, self.bottom_z)
+            cap = _disc(y[1] - y[0], self.edge_radius_mm)[1]
+            if accel.enabled():
+                return y, _kernels().section_heights(*sampled[1:], *self._surface_args(delta), cap)
+            surface = _opened(self._unrounded(sampled, delta), y[1] - y[0], self.edge_radius_mm)
+            return y, np.minimum(surface, self.bottom_z)
+        return y, self._unrounded(sampled, delta)
 
     @lru_cache(maxsize=4)   # the depth search and the section of one s share it
     def _sampled(self, width: float) -> tuple:
-        """What a section of ``width`` takes from its width alone: lateral samples, head, crown
-        (read-only arrays)."""
+        """What a section of ``width`` takes from its width alone (read-only arrays): lateral
+        samples, head, crown, and the flanks' bound (the deeper of the two flanks)."""
         y_left = self.gauge_y - (self.bottom_z - self.gauge_z) * self.flank_slope
         machined_y = self.gauge_y + width
         y_right = machined_y + (self.bottom_z - self.gauge_z) * self.machined_slope
         n = max(int(math.ceil((y_right - y_left) / GRID_STEP_MM)), 8) + 1
-        y = np.linspace(y_left, y_right, n)
-        z_head = self.head.height(y)
-        z_head = np.where(np.isnan(z_head), np.inf, z_head)
+        y = _linspace(y_left, y_right, n)
         y_top, z_top = self.head.top()
-        r = self.crown_radius_mm
-        off = np.minimum(np.abs(y - y_top), r)
-        crown = z_top + r - np.sqrt(r * r - off * off)
-        for a in (y, z_head, crown):
+        args = (self.crown_radius_mm, self.gauge_y, self.gauge_z, self.flank_slope, machined_y,
+                self.machined_slope)
+        if accel.enabled():
+            z_head, crown, sides = _kernels().width_samples(y, *self.head.pieces, y_top, z_top,
+                                                            *map(float, args))
+        else:
+            z_head = self.head.height(y)
+            z_head[np.isnan(z_head)] = np.inf
+            crown = crown_height(y, y_top, z_top, args[0])
+            sides = flank_bound(y, *args[1:])
+        for a in (y, z_head, crown, sides):
             a.flags.writeable = False
-        return y, z_head, crown, machined_y
+        return y, z_head, crown, sides
 
-    def _unrounded(self, sampled: tuple, delta: float) -> tuple[np.ndarray, np.ndarray]:
+    def _surface_args(self, delta: float) -> tuple:
+        """The scalars of :func:`unrounded_surface` after its arrays."""
+        return float(delta), float(self.corner_share), float(self.joint_z), float(self.bottom_z)
+
+    def _unrounded(self, sampled: tuple, delta: float) -> np.ndarray:
         """The section's surface before its edges are rounded."""
-        y, z_head, crown, machined_y = sampled
-        head_part = np.minimum(z_head + self.corner_share * delta, self.joint_z)
-        surface = np.maximum(head_part, crown + delta)
-        surface = np.maximum(surface, self.gauge_z + (self.gauge_y - y) / self.flank_slope)
-        if self.machined_slope > 0:
-            surface = np.maximum(surface, self.gauge_z + (y - machined_y) / self.machined_slope)
-        else:  # a vertical cut
-            surface = np.where(y <= machined_y, surface, self.bottom_z)
-        return y, np.minimum(surface, self.bottom_z)
+        return unrounded_surface(*sampled[1:], *self._surface_args(delta))
 
     def top_z(self, width: float, delta: float) -> float:
         """The top of :meth:`samples` (``min z``), rounding only the samples that can hold it."""
-        y, surface = self._unrounded(self._sampled(width), delta)
+        sampled = self._sampled(width)
+        y = sampled[0]
         if self.edge_radius_mm > 0:
+            if accel.enabled():
+                cap = _disc(y[1] - y[0], self.edge_radius_mm)[1]
+                return float(_kernels().section_top(*sampled[1:], *self._surface_args(delta), cap))
+            surface = self._unrounded(sampled, delta)
             return min(_opened_min(surface, y[1] - y[0], self.edge_radius_mm), self.bottom_z)
-        return float(surface.min())
+        return float(self._unrounded(sampled, delta).min())
 
     def delta_for_top(self, width: float, target_top_z: float) -> float:
         """Planing depth that puts the section's top at ``target_top_z``.
@@ -174,6 +186,32 @@ class SectionShape:
         return None
 
 
+def crown_height(y, y_top, z_top, radius):
+    """The head's crown circle of ``radius`` through its top ``(y_top, z_top)``, held at its
+    centre height beyond (arrays or floats)."""
+    off = np.minimum(np.abs(y - y_top), radius)
+    return z_top + radius - np.sqrt(radius * radius - off * off)
+
+
+def flank_bound(y, gauge_y, gauge_z, flank_slope, machined_y, machined_slope):
+    """The deeper of the section's two straight sides at ``y`` (arrays or floats): the gauge
+    flank through the running edge ``(gauge_y, gauge_z)``, the machined one through
+    ``(machined_y, gauge_z)``; a vertical machined cut (slope 0) leaves nothing beyond it."""
+    gauge = gauge_z + (gauge_y - y) / flank_slope
+    if machined_slope > 0:
+        return np.maximum(gauge, gauge_z + (y - machined_y) / machined_slope)
+    return np.maximum(gauge, -np.copysign(np.inf, machined_y - y))   # inf where y > machined_y
+
+
+def unrounded_surface(z_head, crown, sides, delta, corner_share, joint_z, bottom_z):
+    """The unrounded section's surface from its width's samples (:meth:`SectionShape._sampled`):
+    the deeper of the head sunk by ``corner_share * delta`` (down to ``joint_z``, where only
+    the flanks bound the body) and the crown lowered by ``delta``, inside the flanks, closed
+    at ``bottom_z``. Arrays or floats (the numba kernels call it per sample)."""
+    head_part = np.minimum(z_head + corner_share * delta, joint_z)
+    return np.minimum(np.maximum(np.maximum(head_part, crown + delta), sides), bottom_z)
+
+
 def _opened(z: np.ndarray, step: float, radius: float, lo: int = 0, hi: int | None = None) -> np.ndarray:
     """Morphological opening of the material ``{z' >= z(y)}`` (z down) by a disc, at the
     samples ``lo:hi`` (all by default; each computed from the same neighbours either way).
@@ -209,6 +247,16 @@ def _opened(z: np.ndarray, step: float, radius: float, lo: int = 0, hi: int | No
     return out
 
 
+def _linspace(a: float, b: float, n: int) -> np.ndarray:
+    """``np.linspace(a, b, n)``, its arithmetic (``arange * step + a``, the end exact) without
+    its dispatch."""
+    y = np.arange(n, dtype=float)
+    y *= (b - a) / (n - 1)
+    y += a
+    y[-1] = b
+    return y
+
+
 @lru_cache(maxsize=8)
 def _disc(step: float, radius: float) -> tuple[int, np.ndarray]:
     """Half-width in samples and the disc's heights above its centre at each sample offset."""
@@ -227,7 +275,7 @@ def _windows(v: np.ndarray, k: int) -> np.ndarray:
 def _window(v: np.ndarray, a: int, b: int) -> np.ndarray:
     """``v[a:b]`` with "no material" where the range runs past the ends."""
     n = v.size
-    return np.concatenate((np.full(max(-a, 0), _VOID_MM), v[max(a, 0):min(b, n)], np.full(max(b - n, 0), _VOID_MM)))
+    return np.concatenate((np.full(max(-a, 0), VOID_MM), v[max(a, 0):min(b, n)], np.full(max(b - n, 0), VOID_MM)))
 
 
 def _opened_min(z: np.ndarray, step: float, radius: float) -> float:
@@ -246,3 +294,7 @@ def _opened_min(z: np.ndarray, step: float, radius: float) -> float:
         if lo < hi:
             best = min(best, float(_opened(z, step, radius, lo, hi).min()))
     return best
+
+
+#: the numba forms (``panel._kernels``), imported on first use: they import this module
+_kernels = accel.lazy_module("._kernels", __package__)

@@ -22,6 +22,7 @@ import math
 import numpy as np
 from scipy.interpolate import PPoly
 
+from .. import accel
 from ..errors import InputError
 
 #: samples closer than this (mm) in y are merged into one
@@ -30,12 +31,14 @@ MERGE_TOL_MM = 1e-9
 MAX_RESAMPLED_POINTS = 1_000_000
 
 KINDS = ("rail", "wheel")
+#: what scipy's ``PPoly.derivative`` multiplies a cubic's coefficients by (highest power first)
+_SLOPE_FACTORS = np.array([[3.0], [2.0], [1.0]])
 
 
 class Profile:
     """An immutable sampled profile ``z(y)`` in mm, z positive downward."""
 
-    __slots__ = ("_y", "_z", "_kind", "_name", "_spline", "_d1", "_d2", "_pieces", "_d1_pieces")
+    __slots__ = ("_y", "_z", "_kind", "_name", "_spline", "_d1", "_d2", "_pieces", "_d1_pieces", "_top")
 
     def __init__(self, y, z, kind: str = "rail", name: str = ""):
         if kind not in KINDS:
@@ -49,6 +52,20 @@ class Profile:
         y, z = _sorted_unique(y, z)
         if y.size < 3:
             raise InputError("profile points", y.size, "a profile needs at least 3 distinct lateral positions")
+        self._set(y, z, kind, name)
+
+    @classmethod
+    def from_valid_samples(cls, y: np.ndarray, z: np.ndarray, kind: str, name: str = "") -> "Profile":
+        """A profile of samples the caller has made valid itself, without checking them again:
+        float arrays of at least 3 finite points, ``y`` increasing by more than
+        :data:`MERGE_TOL_MM` at each step, ``kind`` one of :data:`KINDS`. The profile keeps
+        (and freezes) the arrays. For code that builds many profiles from its own
+        samples (a switch rail section at every new ``s``)."""
+        out = object.__new__(cls)
+        out._set(y, z, kind, name)
+        return out
+
+    def _set(self, y: np.ndarray, z: np.ndarray, kind: str, name: str) -> None:
         self._y = y
         self._z = z
         self._y.flags.writeable = False
@@ -56,11 +73,14 @@ class Profile:
         self._kind = kind
         self._name = name
         self._spline = pchip(y, z)
-        self._d1 = self._spline.derivative(1)
-        self._d2 = self._spline.derivative(2)
         # breakpoints and coefficients for the scalar path (scipy's accessors cost ~1 us each)
-        self._pieces = (self._spline.x, self._spline.c)
-        self._d1_pieces = (self._d1.x, self._d1.c)
+        self._pieces = (y, self._spline.c)
+        # the slope's pieces as scipy's derivative makes them (the coefficients times the
+        # powers), without its dispatch; the curvature's only when asked for
+        self._d1 = PPoly.construct_fast(self._spline.c[:-1] * _SLOPE_FACTORS, y, extrapolate=False)
+        self._d2 = None
+        self._top = None
+        self._d1_pieces = (y, self._d1.c)
 
     # ------------------------------------------------------------------ data
     @property
@@ -108,7 +128,12 @@ class Profile:
     # ------------------------------------------------------------ evaluation
     def height(self, y) -> np.ndarray:
         """``z(y)`` in mm; NaN outside the lateral domain (never extrapolated)."""
-        return self._spline(np.asarray(y, dtype=float))
+        y = np.asarray(y, dtype=float)
+        if y.ndim == 1 and accel.enabled():
+            if not (y.flags.c_contiguous and y.flags.writeable):
+                y = y.copy()      # one array type for the kernel
+            return _kernels().ppoly_values(*self._pieces, y)
+        return self._spline(y)
 
     def slope(self, y) -> np.ndarray:
         """``dz/dy`` (NaN outside the domain)."""
@@ -116,11 +141,11 @@ class Profile:
 
     def height_at(self, y: float) -> float:
         """``height`` at one point, as a float: the same value, without the array call."""
-        return _ppoly_at(*self._pieces, float(y))
+        return ppoly_at(*self._pieces, float(y))
 
     def slope_at(self, y: float) -> float:
         """``slope`` at one point, as a float: the same value, without the array call."""
-        return _ppoly_at(*self._d1_pieces, float(y))
+        return ppoly_at(*self._d1_pieces, float(y))
 
     def curvature(self, y) -> np.ndarray:
         """Signed curvature ``z'' / (1 + z'^2)^1.5`` in 1/mm.
@@ -128,14 +153,18 @@ class Profile:
         Positive where the curve bends toward +z (a rail crown, z down, has
         positive curvature; a concave wheel flange root negative).
         """
+        if self._d2 is None:
+            self._d2 = self._spline.derivative(2)
         d1 = self._d1(np.asarray(y, dtype=float))
         d2 = self._d2(np.asarray(y, dtype=float))
         return d2 / (1.0 + d1 * d1) ** 1.5
 
     def top(self) -> tuple[float, float]:
         """``(y, z)`` of the highest sample (smallest z)."""
-        i = int(np.argmin(self._z))
-        return float(self._y[i]), float(self._z[i])
+        if self._top is None:
+            i = int(np.argmin(self._z))
+            self._top = float(self._y[i]), float(self._z[i])
+        return self._top
 
     # ------------------------------------------------------------ transforms
     def _new(self, y, z, name: str | None = None) -> "Profile":
@@ -208,26 +237,39 @@ def pchip(y: np.ndarray, z: np.ndarray) -> PPoly:
     call, most of building a switch rail section's profile at every new ``s``. The
     slopes are scipy's rule (Fritsch-Butland weighted harmonic mean inside, the
     shape-preserving three-point formula at the ends), computed in the same order,
-    so the piecewise cubic is bit for bit scipy's (tests/test_profile_pchip.py).
+    so the piecewise cubic is bit for bit scipy's (tests/test_profile_pchip.py); the
+    numba kernel (``profiles._kernels``) makes the same numbers in one loop.
     """
-    h = y[1:] - y[:-1]
-    m = (z[1:] - z[:-1]) / h
-    w1 = 2 * h[1:] + h[:-1]
-    w2 = h[1:] + 2 * h[:-1]
-    flat = (np.sign(m[1:]) != np.sign(m[:-1])) | (m[1:] == 0) | (m[:-1] == 0)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        inner = 1.0 / ((w1 / m[:-1] + w2 / m[1:]) / (w1 + w2))
-    d = np.empty_like(z)
-    d[1:-1] = np.where(flat, 0.0, inner)
-    d[0] = _pchip_end(h[0], h[1], m[0], m[1])
-    d[-1] = _pchip_end(h[-1], h[-2], m[-1], m[-2])
-    # the cubic Hermite pieces in power form, highest power first (CubicHermiteSpline)
-    t = (d[:-1] + d[1:] - 2 * m) / h
-    c = np.stack((t / h, (m - d[:-1]) / h - t, d[:-1], z[:-1]))
+    if accel.enabled():
+        c = _kernels().pchip_coefficients(y, z)
+    else:
+        h = y[1:] - y[:-1]
+        m = (z[1:] - z[:-1]) / h
+        with np.errstate(divide="ignore", invalid="ignore"):
+            inner = pchip_inner_slope(h[:-1], h[1:], m[:-1], m[1:])
+        d = np.empty_like(z)
+        d[1:-1] = np.where(pchip_flat(m[:-1], m[1:]), 0.0, inner)
+        d[0] = pchip_end_slope(h[0], h[1], m[0], m[1])
+        d[-1] = pchip_end_slope(h[-1], h[-2], m[-1], m[-2])
+        c = np.stack(hermite_pieces(h, m, d[:-1], d[1:], z[:-1]))
     return PPoly.construct_fast(c, y, extrapolate=False)
 
 
-def _pchip_end(h0: float, h1: float, m0: float, m1: float) -> float:
+def pchip_flat(m0, m1):
+    """Where PCHIP's slope is 0 between the secants ``m0`` and ``m1``: they differ in sign or
+    one is flat (arrays or floats)."""
+    return (np.sign(m1) != np.sign(m0)) | (m1 == 0) | (m0 == 0)
+
+
+def pchip_inner_slope(h0, h1, m0, m1):
+    """PCHIP's slope between the secants ``m0`` and ``m1`` of steps ``h0`` and ``h1`` (where
+    not :func:`pchip_flat`): their weighted harmonic mean (arrays or floats)."""
+    w1 = 2 * h1 + h0
+    w2 = h1 + 2 * h0
+    return 1.0 / ((w1 / m0 + w2 / m1) / (w1 + w2))
+
+
+def pchip_end_slope(h0: float, h1: float, m0: float, m1: float) -> float:
     """PCHIP's end slope: the one-sided three-point estimate, kept to the shape."""
     d = ((2 * h0 + h1) * m0 - h0 * m1) / (h0 + h1)
     if np.sign(d) != np.sign(m0):
@@ -237,7 +279,15 @@ def _pchip_end(h0: float, h1: float, m0: float, m1: float) -> float:
     return d
 
 
-def _ppoly_at(x: np.ndarray, c: np.ndarray, y: float) -> float:
+def hermite_pieces(h, m, d0, d1, z0):
+    """The cubic Hermite piece of step ``h``, secant ``m``, end slopes ``d0``, ``d1`` and start
+    height ``z0`` in power form, highest power first (scipy's CubicHermiteSpline; arrays or
+    floats)."""
+    t = (d0 + d1 - 2 * m) / h
+    return t / h, (m - d0) / h - t, d0, z0
+
+
+def ppoly_at(x: np.ndarray, c: np.ndarray, y: float) -> float:
     """Value at one point of a non-extrapolating scipy PPoly (breakpoints ``x``,
     coefficients ``c``, highest order first), in plain floats.
 
@@ -294,3 +344,7 @@ def _sorted_unique(y: np.ndarray, z: np.ndarray) -> tuple[np.ndarray, np.ndarray
     gid = np.cumsum(new_group) - 1
     counts = np.bincount(gid)
     return np.bincount(gid, weights=y) / counts, np.bincount(gid, weights=z) / counts
+
+
+#: the numba forms (``profiles._kernels``), imported on first use: they import this module
+_kernels = accel.lazy_module("._kernels", __package__)
