@@ -3,7 +3,8 @@
 ``profiles.profile.pchip`` builds the piecewise cubic itself (scipy's slopes, in scipy's
 order of operations) because the checks cost most of a switch rail section's profile at
 every new ``s``. Any difference from scipy, however small, would move every result, so
-the comparison is exact: coefficients, values, slopes and curvatures, on the built-in
+the comparison is exact, for the numpy code and its numba form (``profiles._kernels``, the
+same operations looped): coefficients, values, slopes and curvatures, on the built-in
 profiles, panel sections, and point sets made to hit PCHIP's special cases (flat pieces,
 slope sign changes, uneven spacing, the fewest points a profile may have).
 """
@@ -13,6 +14,7 @@ import numpy as np
 import pytest
 from scipy.interpolate import PchipInterpolator
 
+from turnout_contact import accel
 from turnout_contact.panel.parametric import cn60_18
 from turnout_contact.profiles import BUILTIN_PROFILES, Profile
 from turnout_contact.profiles.profile import pchip
@@ -36,7 +38,11 @@ def point_sets():
     return _point_sets()
 
 
-def test_pieces_are_scipys_bit_for_bit(point_sets):
+@pytest.mark.parametrize("compiled", [False, True], ids=["numpy", "numba"])
+def test_pieces_are_scipys_bit_for_bit(point_sets, compiled, monkeypatch):
+    if compiled:
+        pytest.importorskip("numba")
+    monkeypatch.setattr(accel, "_enabled", compiled)
     for y, z in point_sets:
         ref = PchipInterpolator(y, z, extrapolate=False)
         got = pchip(np.asarray(y, float), np.asarray(z, float))
@@ -47,12 +53,21 @@ def test_pieces_are_scipys_bit_for_bit(point_sets):
             np.testing.assert_array_equal(got.derivative(nu)(q), ref.derivative(nu)(q))
 
 
-def test_a_profile_evaluates_as_scipy_would(point_sets):
+@pytest.mark.parametrize("compiled", [False, True], ids=["numpy", "numba"])
+def test_a_profile_evaluates_as_scipy_would(point_sets, compiled, monkeypatch):
+    if compiled:
+        pytest.importorskip("numba")
+    monkeypatch.setattr(accel, "_enabled", compiled)
     y, z = point_sets[0]
     prof = Profile(y, z, kind="wheel")
     ref = PchipInterpolator(prof.y, prof.z, extrapolate=False)
     q = np.linspace(prof.y[0], prof.y[-1], 999)
     np.testing.assert_array_equal(prof.height(q), ref(q))
+    rng = np.random.default_rng(7)
+    # beyond the ends (NaN), unsorted, on the breakpoints, the ends themselves, read-only, strided
+    for q2 in (np.linspace(prof.y[0] - 2.0, prof.y[-1] + 2.0, 501), rng.uniform(prof.y[0] - 1, prof.y[-1] + 1, 300),
+               prof.y, np.array([prof.y[0], prof.y[-1], np.nan]), q[::3]):
+        np.testing.assert_array_equal(prof.height(q2), ref(q2))
     np.testing.assert_array_equal(prof.slope(q), ref.derivative()(q))
     assert prof.height_at(float(q[500])) == float(ref(q[500]))
 
@@ -62,3 +77,19 @@ def test_unsorted_and_repeated_points_still_merge():
     prof = Profile([2.0, 0.0, 1.0, 1.0, 3.0], [4.0, 0.0, 1.0, 3.0, 9.0])
     np.testing.assert_array_equal(prof.y, [0.0, 1.0, 2.0, 3.0])
     np.testing.assert_array_equal(prof.z, [0.0, 2.0, 4.0, 9.0])
+
+
+def test_a_section_built_unchecked_is_the_checked_profile():
+    # the panel builds its sections with Profile.from_valid_samples: the same profile as the
+    # checked constructor makes of the same samples
+    panel = cn60_18()
+    for s in (0.0, 5.5, 10.9):
+        fast = panel.switch_rail(s)
+        ref = Profile(fast.y, fast.z, kind="rail", name=fast.name)
+        assert (fast.kind, fast.name, fast.top()) == (ref.kind, ref.name, ref.top())
+        for a, b in ((fast.y, ref.y), (fast.z, ref.z), (fast.pieces[1], ref.pieces[1]),
+                     (fast.slope_pieces[1], ref.slope_pieces[1])):
+            np.testing.assert_array_equal(a, b)
+        q = np.linspace(*fast.domain, 301)
+        np.testing.assert_array_equal(fast.curvature(q), ref.curvature(q))
+        assert not fast.y.flags.writeable and not fast.z.flags.writeable

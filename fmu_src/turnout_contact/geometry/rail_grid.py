@@ -24,7 +24,7 @@ MAX_RAIL_GRID_POINTS = 1_000_000
 class RailGridSpec:
     """A uniform lateral grid in a rail frame: ``y0 + dy * arange(n)`` (mm)."""
 
-    __slots__ = ("y0", "dy", "n")
+    __slots__ = ("y0", "dy", "n", "_y")
 
     def __init__(self, y0: float = -130.0, y1: float = 70.0, dy: float = 0.05):
         self.y0 = float(y0)
@@ -34,6 +34,7 @@ class RailGridSpec:
         self.n = int(round((y1 - y0) / dy)) + 1
         if self.n > MAX_RAIL_GRID_POINTS:
             raise InputError("rail grid", (y0, y1, dy), f"{self.n} points, more than {MAX_RAIL_GRID_POINTS}")
+        self._y = self.y    # what sample() evaluates profiles at (private: y hands out copies)
 
     @property
     def y(self) -> np.ndarray:
@@ -45,7 +46,7 @@ class RailGridSpec:
         if profile is None:
             return out
         # only the grid points inside the profile's domain (outside it the height is NaN)
-        y = self.y
+        y = self._y
         y0, y1 = profile.domain
         a, b = int(np.searchsorted(y, y0, "left")), int(np.searchsorted(y, y1, "right"))
         z = profile.height(y[a:b])
