@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .. import accel
 from ..errors import InputError
 from ..profiles.profile import Profile
 
@@ -98,6 +99,9 @@ class RailCells:
     __slots__ = ("base", "rise", "open_ends")
 
     def __init__(self, z_grid: np.ndarray):
+        if z_grid.ndim == 1 and accel.enabled():     # one rail: one pass (a new section's rails)
+            self.base, self.rise, self.open_ends = _kernels().rail_cells(np.ascontiguousarray(z_grid, dtype=float))
+            return
         z0, z1 = z_grid[..., :-1], z_grid[..., 1:]
         absent = np.maximum(z0, z1) >= ABSENT_LIMIT
         self.base = np.ascontiguousarray(np.where(absent, ABSENT, z0))
@@ -125,3 +129,7 @@ class RailCells:
         if rows is None:
             rows = np.arange(i.shape[0])
         return i + (self.base.shape[-1] * np.asarray(rows))[:, None]
+
+
+#: the numba form of RailCells (``geometry._rail_kernels``), imported on first use
+_kernels = accel.lazy_module("._rail_kernels", __package__)

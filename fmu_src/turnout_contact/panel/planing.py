@@ -31,7 +31,6 @@ from dataclasses import dataclass
 from functools import lru_cache
 
 import numpy as np
-from numpy.lib.stride_tricks import as_strided
 from scipy.optimize import brentq
 
 from .. import accel
@@ -268,8 +267,11 @@ def _disc(step: float, radius: float) -> tuple[int, np.ndarray]:
 
 
 def _windows(v: np.ndarray, k: int) -> np.ndarray:
-    """Read-only view of every run of ``k`` consecutive values of ``v`` (contiguous), one a row."""
-    return as_strided(v, shape=(v.size - k + 1, k), strides=(v.strides[0], v.strides[0]), writeable=False)
+    """Read-only view of every run of ``k`` consecutive values of ``v`` (contiguous), one a row
+    (``as_strided``'s view, made directly on the buffer: its checks cost more than the view)."""
+    out = np.ndarray((v.size - k + 1, k), dtype=v.dtype, buffer=v, strides=(v.itemsize, v.itemsize))
+    out.flags.writeable = False
+    return out
 
 
 def _window(v: np.ndarray, a: int, b: int) -> np.ndarray:
