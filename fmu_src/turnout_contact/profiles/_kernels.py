@@ -1,6 +1,6 @@
 """Numba forms of a profile's interpolant (used when ``accel.enabled()``).
 
-* ``pchip_coefficients``: the pieces of ``profile.pchip`` (scipy's PCHIP), from the
+* ``pchip_coefficients``: the pieces of ``profile.pchip_coefficients`` (scipy's PCHIP), from the
   formulas of ``profile.py`` compiled as they stand, one piece at a time;
 * ``ppoly_values``: a non-extrapolating piecewise polynomial at many points, scipy's
   ``PPoly.__call__`` (the interval ``x[i] <= y < x[i + 1]``, the last one closed, NaN
@@ -28,7 +28,7 @@ _WALK = 8
 
 @accel.kernel
 def pchip_coefficients(y, z):
-    """``profile.pchip``'s coefficients (4, n - 1) of the samples ``y`` (increasing), ``z``."""
+    """``profile.pchip_coefficients``'s coefficients (4, n - 1) of the samples ``y`` (increasing), ``z``."""
     n = y.size
     h = np.empty(n - 1)
     m = np.empty(n - 1)

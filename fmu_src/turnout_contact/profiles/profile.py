@@ -72,15 +72,15 @@ class Profile:
         self._z.flags.writeable = False
         self._kind = kind
         self._name = name
-        self._spline = pchip(y, z)
-        # breakpoints and coefficients for the scalar path (scipy's accessors cost ~1 us each)
-        self._pieces = (y, self._spline.c)
-        # the slope's pieces as scipy's derivative makes them (the coefficients times the
-        # powers), without its dispatch; the curvature's only when asked for
-        self._d1 = PPoly.construct_fast(self._spline.c[:-1] * _SLOPE_FACTORS, y, extrapolate=False)
-        self._d2 = None
+        # breakpoints and coefficients: what the scalar path and compiled code evaluate
+        c = pchip_coefficients(y, z)
+        self._pieces = (y, c)
+        # the slope's as scipy's derivative makes them (the coefficients times the powers)
+        self._d1_pieces = (y, c[:-1] * _SLOPE_FACTORS)
+        # scipy's piecewise polynomials of the curve, its slope and curvature, when first asked
+        # for (a switch rail section built at every new s is mostly read through its pieces)
+        self._spline = self._d1 = self._d2 = None
         self._top = None
-        self._d1_pieces = (y, self._d1.c)
 
     # ------------------------------------------------------------------ data
     @property
@@ -133,11 +133,11 @@ class Profile:
             if not (y.flags.c_contiguous and y.flags.writeable):
                 y = y.copy()      # one array type for the kernel
             return _kernels().ppoly_values(*self._pieces, y)
-        return self._spline(y)
+        return self._curves()[0](y)
 
     def slope(self, y) -> np.ndarray:
         """``dz/dy`` (NaN outside the domain)."""
-        return self._d1(np.asarray(y, dtype=float))
+        return self._curves()[1](np.asarray(y, dtype=float))
 
     def height_at(self, y: float) -> float:
         """``height`` at one point, as a float: the same value, without the array call."""
@@ -153,11 +153,19 @@ class Profile:
         Positive where the curve bends toward +z (a rail crown, z down, has
         positive curvature; a concave wheel flange root negative).
         """
+        spline, d1_curve = self._curves()
         if self._d2 is None:
-            self._d2 = self._spline.derivative(2)
-        d1 = self._d1(np.asarray(y, dtype=float))
+            self._d2 = spline.derivative(2)
+        d1 = d1_curve(np.asarray(y, dtype=float))
         d2 = self._d2(np.asarray(y, dtype=float))
         return d2 / (1.0 + d1 * d1) ** 1.5
+
+    def _curves(self) -> tuple[PPoly, PPoly]:
+        """scipy's piecewise polynomials of the curve and its slope (made on first use)."""
+        if self._spline is None:
+            self._spline = PPoly.construct_fast(self._pieces[1], self._y, extrapolate=False)
+            self._d1 = PPoly.construct_fast(self._d1_pieces[1], self._y, extrapolate=False)
+        return self._spline, self._d1
 
     def top(self) -> tuple[float, float]:
         """``(y, z)`` of the highest sample (smallest z)."""
@@ -230,7 +238,13 @@ class Profile:
 
 
 def pchip(y: np.ndarray, z: np.ndarray) -> PPoly:
-    """scipy's ``PchipInterpolator(y, z, extrapolate=False)``, without its input checks.
+    """scipy's ``PchipInterpolator(y, z, extrapolate=False)``, without its input checks
+    (:func:`pchip_coefficients` as a piecewise polynomial)."""
+    return PPoly.construct_fast(pchip_coefficients(y, z), y, extrapolate=False)
+
+
+def pchip_coefficients(y: np.ndarray, z: np.ndarray) -> np.ndarray:
+    """The coefficients (4, n - 1) of :func:`pchip`'s pieces, highest power first.
 
     ``y`` strictly increasing, at least 3 points, all finite: what :class:`Profile`
     has already made sure of. The checks and array-API dispatch cost about 0.4 ms a
@@ -241,18 +255,16 @@ def pchip(y: np.ndarray, z: np.ndarray) -> PPoly:
     numba kernel (``profiles._kernels``) makes the same numbers in one loop.
     """
     if accel.enabled():
-        c = _kernels().pchip_coefficients(y, z)
-    else:
-        h = y[1:] - y[:-1]
-        m = (z[1:] - z[:-1]) / h
-        with np.errstate(divide="ignore", invalid="ignore"):
-            inner = pchip_inner_slope(h[:-1], h[1:], m[:-1], m[1:])
-        d = np.empty_like(z)
-        d[1:-1] = np.where(pchip_flat(m[:-1], m[1:]), 0.0, inner)
-        d[0] = pchip_end_slope(h[0], h[1], m[0], m[1])
-        d[-1] = pchip_end_slope(h[-1], h[-2], m[-1], m[-2])
-        c = np.stack(hermite_pieces(h, m, d[:-1], d[1:], z[:-1]))
-    return PPoly.construct_fast(c, y, extrapolate=False)
+        return _kernels().pchip_coefficients(y, z)
+    h = y[1:] - y[:-1]
+    m = (z[1:] - z[:-1]) / h
+    with np.errstate(divide="ignore", invalid="ignore"):
+        inner = pchip_inner_slope(h[:-1], h[1:], m[:-1], m[1:])
+    d = np.empty_like(z)
+    d[1:-1] = np.where(pchip_flat(m[:-1], m[1:]), 0.0, inner)
+    d[0] = pchip_end_slope(h[0], h[1], m[0], m[1])
+    d[-1] = pchip_end_slope(h[-1], h[-2], m[-1], m[-2])
+    return np.stack(hermite_pieces(h, m, d[:-1], d[1:], z[:-1]))
 
 
 def pchip_flat(m0, m1):
