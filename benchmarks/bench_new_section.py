@@ -93,7 +93,8 @@ def main(argv=None) -> int:
         for mode in ("numba", "numpy"):
             for name in TRAJECTORIES:
                 a, b = best["this", mode, name], best["other", mode, name]
-                print(f"  {mode:6s} {name:7s} step {a['step'] / b['step']:.2f}  section {a['section'] / b['section']:.2f}")
+                print(f"  {mode:6s} {name:7s} step {a['step'] / b['step']:.2f}  "
+                      f"section {a['section'] / b['section']:.2f}")
     return 0
 
 

@@ -8,8 +8,8 @@ import pytest
 from hypothesis import given, settings, strategies as st
 
 from turnout_contact.errors import InputError
-from turnout_contact.panel import (CN60_18_WIDTH, KeyTable, SwitchPanel, describe_section, format_section,
-                                   load_panel)
+from turnout_contact.panel import (CN60_18_LOWERING, CN60_18_WIDTH, KeyTable, SwitchPanel, describe_section,
+                                   format_section, load_panel)
 from turnout_contact.panel.measure import field_side_y, gauge_side_y
 
 
@@ -136,6 +136,14 @@ def test_bad_inputs_raise_named_errors(panel):
 def test_width_table_is_the_published_one():
     assert CN60_18_WIDTH(5.161) == pytest.approx(26.8)
     assert CN60_18_WIDTH(10.962) == pytest.approx(72.2)
+
+
+def test_a_table_at_one_position_is_the_array_call():
+    # one s (every new section asks for width and lowering) takes a scalar path: the same value
+    s = np.concatenate([np.linspace(-0.5, 11.5, 2401), CN60_18_WIDTH.s, CN60_18_LOWERING.s])
+    for table in (CN60_18_WIDTH, CN60_18_LOWERING):
+        np.testing.assert_array_equal([table(float(v)) for v in s], table(s))
+        assert table(5) == table(np.array(5.0)) and isinstance(table(np.float64(5.3)), float)
 
 
 def test_describe_section(panel):

@@ -52,8 +52,7 @@ class KeyTable:
             s = min(max(float(s_m), self.s[0]), self.s[-1])
             if self.interpolation == "linear":
                 return float(np.interp(s, self.s, self.values))
-            spline = _pchip(self.s, self.values)
-            return ppoly_at(spline.x, spline.c, s)     # the array call's value, in floats
+            return ppoly_at(*_pchip_pieces(self.s, self.values), s)   # the array call's value
         s = np.clip(np.asarray(s_m, dtype=float), self.s[0], self.s[-1])
         if self.interpolation == "linear":
             out = np.interp(s, self.s, self.values)
@@ -66,9 +65,19 @@ _CACHE: dict = {}
 
 
 def _pchip(s, v) -> PchipInterpolator:
+    return _cached(s, v)[0]
+
+
+def _pchip_pieces(s, v) -> tuple[np.ndarray, np.ndarray]:
+    """Breakpoints and coefficients of :func:`_pchip` (scipy's accessors cost a few us a call)."""
+    return _cached(s, v)[1]
+
+
+def _cached(s, v) -> tuple:
     key = (s, v)
     if key not in _CACHE:
-        _CACHE[key] = PchipInterpolator(np.asarray(s, float), np.asarray(v, float))
+        spline = PchipInterpolator(np.asarray(s, float), np.asarray(v, float))
+        _CACHE[key] = spline, (np.asarray(spline.x), np.asarray(spline.c))
     return _CACHE[key]
 
 
