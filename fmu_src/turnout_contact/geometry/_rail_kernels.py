@@ -1,4 +1,5 @@
-"""Numba form of ``rail_grid.RailCells`` for one rail (used when ``accel.enabled()``).
+"""Numba form of ``rail_grid.RailCells`` for one rail or the envelope of two (used when
+``accel.enabled()``).
 
 A new section's rails become cells at every new ``s``: in numpy that is half a dozen
 passes over the grid (4,000 points) and as many temporary arrays, in the middle of a
@@ -17,15 +18,27 @@ from .rail_grid import ABSENT, ABSENT_LIMIT
 @accel.kernel
 def rail_cells(z):
     """``(base, rise, open_ends)`` of ``RailCells`` for the heights ``z`` (n,) of one rail."""
-    n = z.size
+    return envelope_cells(z, z)
+
+
+@accel.kernel
+def envelope_cells(z_a, z_b):
+    """``rail_cells(np.minimum(z_a, z_b))``, the upper envelope of two rails, in the same pass."""
+    n = z_a.size
     base = np.empty(n - 1)
     rise = np.empty(n - 1)
+    z0 = np.minimum(z_a[0], z_b[0])
+    first_absent = last_absent = False
     for i in range(n - 1):
-        if np.maximum(z[i], z[i + 1]) >= ABSENT_LIMIT:
+        z1 = np.minimum(z_a[i + 1], z_b[i + 1])
+        last_absent = np.maximum(z0, z1) >= ABSENT_LIMIT
+        if i == 0:
+            first_absent = last_absent
+        if last_absent:
             base[i] = ABSENT
             rise[i] = 0.0
         else:
-            base[i] = z[i]
-            rise[i] = z[i + 1] - z[i]
-    open_ends = not (np.maximum(z[0], z[1]) >= ABSENT_LIMIT and np.maximum(z[n - 2], z[n - 1]) >= ABSENT_LIMIT)
-    return base, rise, open_ends
+            base[i] = z0
+            rise[i] = z1 - z0
+        z0 = z1
+    return base, rise, not (first_absent and last_absent)

@@ -110,6 +110,16 @@ class RailCells:
         self.open_ends = not (absent[..., 0].all() and absent[..., -1].all())
 
     @classmethod
+    def envelope(cls, z_a: np.ndarray, z_b: np.ndarray) -> "RailCells":
+        """The cells of the upper envelope of two rails' heights (n,): ``RailCells(np.minimum(z_a, z_b))``."""
+        if accel.enabled():     # in the same pass as the cells
+            out = object.__new__(cls)
+            out.base, out.rise, out.open_ends = _kernels().envelope_cells(
+                np.ascontiguousarray(z_a, dtype=float), np.ascontiguousarray(z_b, dtype=float))
+            return out
+        return cls(np.minimum(z_a, z_b))
+
+    @classmethod
     def stack(cls, cells_list) -> "RailCells":
         if len(cells_list) == 1:
             # a stack of one rail is the rail itself (no copy): ``flat_index`` of a

@@ -138,7 +138,7 @@ class RigidGeometry:
         half = 0.5 * self.track.gauge_mm
         return _Section(stock=stock, switch=switch, stock_z=stock_z, switch_z=switch_z,
                         stock_cells=stock_cells, switch_cells=RailCells(switch_z),
-                        envelope_cells=RailCells(np.minimum(stock_z, switch_z)),
+                        envelope_cells=RailCells.envelope(stock_z, switch_z),
                         right_offset=half - run_edge,
                         left_offset=half - stock_face)
 
