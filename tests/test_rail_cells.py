@@ -1,4 +1,5 @@
-"""A rail's cells on the grid (``RailCells``): the numba pass gives the numpy cells exactly.
+"""Rails on the grid (``RailGridSpec.sample``, ``RailCells``): the numba passes give numpy's
+numbers exactly.
 
 Cells touching an absent grid point are absent (base ``ABSENT``, no rise), and a rail whose
 end cells are present leaves points off the grid open; checked on the panel's rails
@@ -52,3 +53,18 @@ def test_compiled_cells_are_numpys(case):
     assert fast.open_ends == ref.open_ends
     if z_b is not None:          # the envelope's cells are the cells of the upper envelope
         np.testing.assert_array_equal(ref.base, RailCells(np.minimum(z_a, z_b)).base)
+
+
+def test_compiled_grid_sampling_is_numpys():
+    from turnout_contact.profiles import BUILTIN_PROFILES
+    panel = cn60_18()
+    profiles = [panel.stock_rail(0.0), None] + [panel.switch_rail(s) for s in (0.0, 2.9, 10.9)]
+    profiles += [f() for f in BUILTIN_PROFILES.values()]          # wheels too: wider than the rail grid
+    for grid in (RailGridSpec(), RailGridSpec(-20.0, 10.0, 0.013)):
+        for prof in profiles:
+            with pytest.MonkeyPatch.context() as mp:
+                mp.setattr(accel, "_enabled", True)
+                fast = grid.sample(prof)
+                mp.setattr(accel, "_enabled", False)
+                ref = grid.sample(prof)
+            np.testing.assert_array_equal(fast, ref)

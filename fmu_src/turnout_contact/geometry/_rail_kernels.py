@@ -1,5 +1,5 @@
-"""Numba form of ``rail_grid.RailCells`` for one rail or the envelope of two (used when
-``accel.enabled()``).
+"""Numba forms of ``rail_grid``: a profile sampled on the grid, the cells of one rail or of
+the envelope of two (used when ``accel.enabled()``).
 
 A new section's rails become cells at every new ``s``: in numpy that is half a dozen
 passes over the grid (4,000 points) and as many temporary arrays, in the middle of a
@@ -12,7 +12,21 @@ from __future__ import annotations
 import numpy as np
 
 from .. import accel
+from ..profiles._kernels import ppoly_values
 from .rail_grid import ABSENT, ABSENT_LIMIT
+
+
+@accel.kernel
+def grid_heights(y, a, b, x, c):
+    """``RailGridSpec.sample``: the profile of pieces ``x``, ``c`` at the grid points
+    ``y[a:b]`` (its domain), ``ABSENT`` elsewhere and wherever it is not finite."""
+    out = np.empty(y.size)
+    out[:a] = ABSENT
+    out[b:] = ABSENT
+    z = ppoly_values(x, c, y[a:b])
+    for i in range(b - a):
+        out[a + i] = z[i] if np.isfinite(z[i]) else ABSENT
+    return out
 
 
 @accel.kernel

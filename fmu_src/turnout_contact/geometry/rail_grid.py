@@ -43,13 +43,15 @@ class RailGridSpec:
 
     def sample(self, profile: Profile | None) -> np.ndarray:
         """Heights of ``profile`` on the grid; ``ABSENT`` outside its domain (or for None)."""
-        out = np.full(self.n, ABSENT)
         if profile is None:
-            return out
+            return np.full(self.n, ABSENT)
         # only the grid points inside the profile's domain (outside it the height is NaN)
         y = self._y
         y0, y1 = profile.domain
         a, b = int(np.searchsorted(y, y0, "left")), int(np.searchsorted(y, y1, "right"))
+        if accel.enabled():     # the heights and the absent marker in one pass
+            return _kernels().grid_heights(y, a, b, *profile.pieces)
+        out = np.full(self.n, ABSENT)
         z = profile.height(y[a:b])
         out[a:b] = np.where(np.isfinite(z), z, ABSENT)
         return out
