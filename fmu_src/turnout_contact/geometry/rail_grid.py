@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .. import accel
 from ..errors import InputError
 from ..profiles.profile import Profile
 
@@ -24,7 +25,7 @@ MAX_RAIL_GRID_POINTS = 1_000_000
 class RailGridSpec:
     """A uniform lateral grid in a rail frame: ``y0 + dy * arange(n)`` (mm)."""
 
-    __slots__ = ("y0", "dy", "n")
+    __slots__ = ("y0", "dy", "n", "_y")
 
     def __init__(self, y0: float = -130.0, y1: float = 70.0, dy: float = 0.05):
         self.y0 = float(y0)
@@ -34,6 +35,7 @@ class RailGridSpec:
         self.n = int(round((y1 - y0) / dy)) + 1
         if self.n > MAX_RAIL_GRID_POINTS:
             raise InputError("rail grid", (y0, y1, dy), f"{self.n} points, more than {MAX_RAIL_GRID_POINTS}")
+        self._y = self.y    # what sample() evaluates profiles at (private: y hands out copies)
 
     @property
     def y(self) -> np.ndarray:
@@ -41,13 +43,15 @@ class RailGridSpec:
 
     def sample(self, profile: Profile | None) -> np.ndarray:
         """Heights of ``profile`` on the grid; ``ABSENT`` outside its domain (or for None)."""
-        out = np.full(self.n, ABSENT)
         if profile is None:
-            return out
+            return np.full(self.n, ABSENT)
         # only the grid points inside the profile's domain (outside it the height is NaN)
-        y = self.y
+        y = self._y
         y0, y1 = profile.domain
         a, b = int(np.searchsorted(y, y0, "left")), int(np.searchsorted(y, y1, "right"))
+        if accel.enabled():     # the heights and the absent marker in one pass
+            return _kernels().grid_heights(y, a, b, *profile.pieces)
+        out = np.full(self.n, ABSENT)
         z = profile.height(y[a:b])
         out[a:b] = np.where(np.isfinite(z), z, ABSENT)
         return out
@@ -97,12 +101,25 @@ class RailCells:
     __slots__ = ("base", "rise", "open_ends")
 
     def __init__(self, z_grid: np.ndarray):
+        if z_grid.ndim == 1 and accel.enabled():     # one rail: one pass (a new section's rails)
+            self.base, self.rise, self.open_ends = _kernels().rail_cells(np.ascontiguousarray(z_grid, dtype=float))
+            return
         z0, z1 = z_grid[..., :-1], z_grid[..., 1:]
         absent = np.maximum(z0, z1) >= ABSENT_LIMIT
         self.base = np.ascontiguousarray(np.where(absent, ABSENT, z0))
         self.rise = np.ascontiguousarray(np.where(absent, 0.0, z1 - z0))
         # points off the grid fall in an end cell: absent end cells make them absent too
         self.open_ends = not (absent[..., 0].all() and absent[..., -1].all())
+
+    @classmethod
+    def envelope(cls, z_a: np.ndarray, z_b: np.ndarray) -> "RailCells":
+        """The cells of the upper envelope of two rails' heights (n,): ``RailCells(np.minimum(z_a, z_b))``."""
+        if accel.enabled():     # in the same pass as the cells
+            out = object.__new__(cls)
+            out.base, out.rise, out.open_ends = _kernels().envelope_cells(
+                np.ascontiguousarray(z_a, dtype=float), np.ascontiguousarray(z_b, dtype=float))
+            return out
+        return cls(np.minimum(z_a, z_b))
 
     @classmethod
     def stack(cls, cells_list) -> "RailCells":
@@ -124,3 +141,7 @@ class RailCells:
         if rows is None:
             rows = np.arange(i.shape[0])
         return i + (self.base.shape[-1] * np.asarray(rows))[:, None]
+
+
+#: the numba form of RailCells (``geometry._rail_kernels``), imported on first use
+_kernels = accel.lazy_module("._rail_kernels", __package__)

@@ -24,6 +24,7 @@ import numpy as np
 from scipy.interpolate import PchipInterpolator
 
 from ..errors import InputError
+from ..profiles.profile import ppoly_at
 
 
 @dataclass(frozen=True)
@@ -47,6 +48,11 @@ class KeyTable:
             raise InputError(f"{self.name} interpolation", self.interpolation, "unknown", "'pchip' or 'linear'")
 
     def __call__(self, s_m) -> np.ndarray | float:
+        if isinstance(s_m, (float, int)):   # one position (every new section asks for it)
+            s = min(max(float(s_m), self.s[0]), self.s[-1])
+            if self.interpolation == "linear":
+                return float(np.interp(s, self.s, self.values))
+            return ppoly_at(*_pchip_pieces(self.s, self.values), s)   # the array call's value
         s = np.clip(np.asarray(s_m, dtype=float), self.s[0], self.s[-1])
         if self.interpolation == "linear":
             out = np.interp(s, self.s, self.values)
@@ -59,9 +65,19 @@ _CACHE: dict = {}
 
 
 def _pchip(s, v) -> PchipInterpolator:
+    return _cached(s, v)[0]
+
+
+def _pchip_pieces(s, v) -> tuple[np.ndarray, np.ndarray]:
+    """Breakpoints and coefficients of :func:`_pchip` (scipy's accessors cost a few us a call)."""
+    return _cached(s, v)[1]
+
+
+def _cached(s, v) -> tuple:
     key = (s, v)
     if key not in _CACHE:
-        _CACHE[key] = PchipInterpolator(np.asarray(s, float), np.asarray(v, float))
+        spline = PchipInterpolator(np.asarray(s, float), np.asarray(v, float))
+        _CACHE[key] = spline, (np.asarray(spline.x), np.asarray(spline.c))
     return _CACHE[key]
 
 
