@@ -46,7 +46,7 @@ def test_every_kernel_called_is_compiled_and_none_falls_back(runs):
     assert c["fallbacks"] == {}
     # each export ran, so the workload build_fmu.py records on covers what these runs call, no more
     assert sorted(c["calls"]) == c["exported"]
-    assert {"geometry._kernels:_roll_batch", "contact._kernels:setup", "load_sharing_kernels:share"} <= set(c["exported"])
+    assert {"geometry._kernels:_roll_batch", "contact._kernels:setup_field", "load_sharing_kernels:share"} <= set(c["exported"])
     assert not runs["compiled"]["numba_imported"] and not runs["numpy"]["numba_imported"]
     assert not any("numpy form" in m for m in runs["compiled"]["log"])
     assert any("numpy form" in m and "TURNOUT_CONTACT_NUMBA=0" in m for m in runs["numpy"]["log"])
