@@ -116,10 +116,13 @@ def child(fmu: str, mode: int | None, steps: int, table_file: str | None = None,
     # load changes on the machine hit both alike (the difference is the FMU's overhead)
     library = None
     if mode is not None:
-        from turnout_contact import accel                 # this process's own copy, not the FMU's
+        # this process's own copy, not the FMU's, run as the FMU runs it: compiled kernels (the
+        # JIT's here, which are as fast as the FMU's ahead-of-time ones) and the FMU's section
+        # grid, so that the difference is the FMU's own overhead
         from turnout_contact.model import ContactModel
-        accel.disable()     # numpy, as the FMU runs it: the difference is the FMU's own overhead
-        library = ContactModel()
+        from turnout_contact.panel.section_grid import SHIPPED_NAME, SectionGrid
+        grid = Path(unz) / "resources" / SHIPPED_NAME
+        library = ContactModel(section_grid=SectionGrid.load(grid) if grid.is_file() else None)
     # mode 1 tables may be lazy (nodes built on first use): sweep twice, report both passes
     passes = 2 if mode == 1 else 1
     medians = []

@@ -323,7 +323,8 @@ class SwitchPanelContact(Fmi2Slave):
         # extraction folder); numpy where they do not fit this Python
         why = accel.use_ahead_of_time()
         if why:
-            self._note_once("kernels", f"the solver runs its numpy form (slower): {why}")
+            self._warn_once("kernels", f"the solver runs its numpy form (slower): {why}",
+                            status=Fmi2Status.ok, category="logAll")
         kw = {k: float(getattr(self, n)) * f for k, (n, f) in _MODEL_MAP.items()}
         kw["panel"] = self._resource_path(self.panel)
         kw["wheel"] = self._resource_path(self.wheel_profile)
@@ -488,15 +489,10 @@ class SwitchPanelContact(Fmi2Slave):
     def _error(self, msg: str):
         self.log(msg, status=Fmi2Status.error, category="logStatusError")
 
-    def _note_once(self, key: str, msg: str):
+    def _warn_once(self, key: str, msg: str, status=Fmi2Status.warning, category: str = "logStatusWarning"):
         if key not in self._warned:
             self._warned.add(key)
-            self.log(msg, status=Fmi2Status.ok, category="logAll")
-
-    def _warn_once(self, key: str, msg: str):
-        if key not in self._warned:
-            self._warned.add(key)
-            self.log(msg, status=Fmi2Status.warning, category="logStatusWarning")
+            self.log(msg, status=status, category=category)
 
     def _describe_solver_error(self, e: Exception) -> str:
         # Name the FMU variable and its SI value, not the solver's mm keyword.

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import sys
 
-from fmu_scenarios import Driver, _unzip
+from fmu_scenarios import Driver, unzip
 
 
 def _fmu_accel():
@@ -19,12 +19,11 @@ def moving_run(fmu: str, steps: int, runs):
     step) (a new section_position every step, y drifting 2 -> 6 mm; yaw on every 5th step,
     rolling on the second half, so that the opposite wheel is solved there): every output of
     every step, and the kernels' calls."""
-    unzipped = _unzip(fmu)
+    unzipped = unzip(fmu)
     rows, log = {}, []
     for mode in (0, 1):
         for start, ds in runs:
             d = Driver(unzipped, f"mode{mode}")
-            outputs = [n for n, v in d.vars.items() if v.causality == "output"]
             d.set(solver_mode=mode)
             d.init(section_position=start, lateral_displacement=0.002, wheel_load=80e3)
             out = []
@@ -33,8 +32,9 @@ def moving_run(fmu: str, steps: int, runs):
                                 lateral_displacement=0.002 + 0.004 * k / steps, yaw_angle=2e-3 if k % 5 == 4 else 0.0,
                                 forward_speed=20.0 if 2 * k >= steps else 0.0)
                 assert status == 0, (mode, k, status, d.log[-3:])
-                values = d.get(*outputs)
-                out.append([float(values[n]) for n in outputs])
+                values = d.outputs()
+                outputs = list(values)
+                out.append([float(v) for v in values.values()])
             d.close()
             rows[f"{mode} {start} {ds}"] = out
             log += [m for _, _, m in d.log]
@@ -58,7 +58,7 @@ def mismatched_arguments(fmu: str):
 
     import numpy as np
     sys.modules["numba"] = None          # the FMU's kernels run without numba
-    resources = os.path.join(_unzip(fmu), "resources")
+    resources = os.path.join(unzip(fmu), "resources")
     sys.path.insert(0, resources)
     from turnout_contact import accel, aot_kernels
     assert accel.use_ahead_of_time() is None

@@ -6,7 +6,7 @@ import math
 import sys
 import time
 
-from fmu_scenarios import Driver, _unzip
+from fmu_scenarios import Driver, unzip
 
 TANGENTIAL = ("stock_tangential_force_long", "stock_tangential_force_lat", "stock_spin_moment",
               "switch_tangential_force_long", "switch_tangential_force_lat", "switch_spin_moment",
@@ -19,7 +19,7 @@ BASE = ("stock_vertical_force", "switch_vertical_force", "stock_lateral_force", 
 
 def rolling_points(fmu: str, points, params=None):
     """Steps at (y, s, Q, V, Omega or None, ydot, psidot); returns statuses, outputs, log."""
-    d = Driver(_unzip(fmu))
+    d = Driver(unzip(fmu))
     d.init(**(params or {}))
     out = []
     for y, s, q, v, w, ydot, psid in points:
@@ -35,7 +35,7 @@ def rolling_points(fmu: str, points, params=None):
 
 def step_speed(fmu: str, n: int, params=None):
     """Mean time per doStep (ms) along a lateral sweep, static and with creep, measured alternately."""
-    d = Driver(_unzip(fmu))
+    d = Driver(unzip(fmu))
     d.init(**(params or {}))
     times = {"static": 0.0, "creep": 0.0}
     for k in range(n):

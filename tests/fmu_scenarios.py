@@ -36,12 +36,6 @@ def section_grid_runs(fmu: str, rows, outputs):
     return {str(flag): simulate(fmu, rows, outputs, {"section_grid": flag}) for flag in (True, False)}
 
 
-def numba_after_run(fmu: str, rows):
-    """Whether simulating the FMU imported numba into the host process."""
-    simulate(fmu, rows, ["switch_share"])
-    return {"numba_imported": "numba" in sys.modules}
-
-
 # -- direct library solve ----------------------------------------------------------------
 def reference(solver_parent: str, points, params=None, section_grid=None):
     """ContactModel.solve at SI points (y, s, Q, yaw), converted to FMU outputs (SI); with the
@@ -178,14 +172,14 @@ class Driver:
         self.fmu.freeInstance()
 
 
-def _unzip(fmu: str) -> str:
+def unzip(fmu: str) -> str:
     from fmpy import extract
     return extract(fmu)
 
 
 def bad_inputs(fmu: str):
     """NaN, infinite, negative load, no-equilibrium displacement; each followed by a valid step."""
-    d = Driver(_unzip(fmu))
+    d = Driver(unzip(fmu))
     d.init(lateral_displacement=0.003, section_position=5.8, wheel_load=80e3)
     good = {"lateral_displacement": 0.003, "section_position": 5.8, "wheel_load": 80e3}
     result = {"first": d.step(**good), "first_outputs": d.outputs(), "cases": []}
@@ -203,7 +197,7 @@ def bad_inputs(fmu: str):
 
 def quiet_errors(fmu: str):
     """Logging off (as many tools instantiate): errors must still reach the host."""
-    d = Driver(_unzip(fmu), logging_on=False)
+    d = Driver(unzip(fmu), logging_on=False)
     d.init()
     status = d.step(lateral_displacement=math.nan)
     d.close()
@@ -212,7 +206,7 @@ def quiet_errors(fmu: str):
 
 def tunable_change(fmu: str, params: dict, point):
     """Tunable parameters changed between steps: the model is rebuilt with them."""
-    d = Driver(_unzip(fmu))
+    d = Driver(unzip(fmu))
     d.init()
     inputs = dict(zip(INPUTS, point))
     d.step(**inputs)
@@ -227,7 +221,7 @@ def tunable_change(fmu: str, params: dict, point):
 def bad_parameters(fmu: str):
     """A parameter the model cannot be built from: logged at initialisation, steps discarded."""
     from fmpy.fmi1 import FMICallException
-    unz = _unzip(fmu)
+    unz = unzip(fmu)
     out = []
     for name, value in (("pad_stiffness", -1.0), ("panel", "no_such_panel"), ("wheel_radius", 0.1),
                         ("normal_model", "kalker")):
@@ -257,7 +251,7 @@ def make_table(solver_parent: str, path: str, s_grid, y_grid, model=None):
 def table_file_init(fmu: str, table_file: str):
     """solver_mode 1 with a table file: the status of exitInitializationMode and the log."""
     from fmpy.fmi1 import FMICallException
-    d = Driver(_unzip(fmu))
+    d = Driver(unzip(fmu))
     d.fmu.setupExperiment(startTime=0.0)
     d.fmu.enterInitializationMode()
     d.set(solver_mode=1, table_file=table_file)
@@ -273,7 +267,7 @@ def table_file_init(fmu: str, table_file: str):
 
 def table_file_run(fmu: str, table_file: str, points):
     """solver_mode 1 from a table file; also a point outside the table and one with yaw."""
-    d = Driver(_unzip(fmu))
+    d = Driver(unzip(fmu))
     d.init(solver_mode=1, table_file=table_file)
     out = []
     for y, s, q, yaw in points:
@@ -285,7 +279,7 @@ def table_file_run(fmu: str, table_file: str, points):
 
 def two_instances(fmu: str, params_a: dict, params_b: dict, points):
     """Two instances, different parameters, stepped interleaved at the same inputs."""
-    unz = _unzip(fmu)
+    unz = unzip(fmu)
     a, b = Driver(unz, "a"), Driver(unz, "b")
     a.init(**params_a)
     b.init(**params_b)
@@ -302,7 +296,7 @@ def two_instances(fmu: str, params_a: dict, params_b: dict, points):
 
 def reset_scenario(fmu: str, params_b: dict, point):
     """Steps with defaults, reset, re-initialise with params_b; vs a fresh instance with params_b."""
-    unz = _unzip(fmu)
+    unz = unzip(fmu)
     inputs = dict(zip(INPUTS, point))
     d = Driver(unz, "r")
     d.init(section_position=-0.5)           # before the tip: warning once
@@ -329,7 +323,7 @@ def reset_scenario(fmu: str, params_b: dict, point):
 
 def state_roundtrip(fmu: str, points):
     """get/set and serialise/deserialise FMU state; replay after restoring must be identical."""
-    d = Driver(_unzip(fmu))
+    d = Driver(unzip(fmu))
     d.init()
 
     def run(pts):
@@ -365,7 +359,7 @@ def state_roundtrip(fmu: str, points):
 
 
 def warn_once(fmu: str):
-    d = Driver(_unzip(fmu))
+    d = Driver(unzip(fmu))
     d.init()
     statuses = [d.step(lateral_displacement=0.0, section_position=s, wheel_load=80e3)
                 for s in (-0.5, -0.2, -1.0, 5.8, 1e3, 2e3)]

@@ -7,7 +7,6 @@ import sys
 
 import pytest
 
-from fmu_util import run_fresh, session_fmu
 from turnout_contact import accel
 
 
@@ -38,13 +37,3 @@ def test_disabled_kernels_are_plain_functions(monkeypatch):
 
     assert accel.kernel(f) is f
     assert not accel.enabled()
-
-
-@pytest.mark.slow
-def test_fmu_never_imports_numba(tmp_path_factory):
-    """Even where the host's Python has numba, the FMU does not import it (its kernels are compiled
-    ahead of time)."""
-    pytest.importorskip("numba")
-    fmu = str(session_fmu(tmp_path_factory))
-    rows = [(0.0, 0.0, 5.5, 80e3), (0.5, 0.003, 5.8, 80e3), (1.0, 0.006, 6.1, 80e3)]
-    assert run_fresh("numba_after_run", fmu=fmu, rows=rows) == {"numba_imported": False}

@@ -6,12 +6,11 @@ from __future__ import annotations
 
 import importlib.util
 import os
-import subprocess
 
 import numpy as np
 import pytest
 
-from fmu_util import PY, REPO, run_fresh, session_fmu
+from fmu_util import run_fresh, session_fmu
 
 pytestmark = pytest.mark.skipif(importlib.util.find_spec("numba") is None,
                                 reason="numba not installed: the FMU is built without compiled kernels")
@@ -78,8 +77,9 @@ def test_a_rebuild_takes_the_compiled_kernels_from_the_cache(tmp_path_factory, t
     shutil.copytree(SOLVER_SRC, changed, ignore=shutil.ignore_patterns("__pycache__"))
     with open(changed / "model.py", "a") as f:
         f.write("\n# edited\n")
-    proc = subprocess.run([PY, str(REPO / "build_fmu.py"), "--out", str(tmp_path / "out"), "--solver-src",
-                           str(changed)], capture_output=True, text=True, timeout=300)
-    assert proc.returncode == 0, proc.stderr
-    line = next(l for l in proc.stdout.splitlines() if l.startswith("compiled kernels:"))
-    assert "from the cache" in line, line
+    staged = tmp_path / "staged"
+    staged.mkdir()
+    from fmu_support import kernel_export
+    how = kernel_export.ship(staged, changed, None)
+    assert "from the cache" in how, how
+    assert any(f.suffix == ".so" for f in staged.iterdir())

@@ -43,8 +43,8 @@ def _driver(unz, name="inst", logging_on=True):
 
 
 def _unz(fmu):
-    from fmu_scenarios import _unzip
-    return _unzip(fmu)
+    from fmu_scenarios import unzip
+    return unzip(fmu)
 
 
 def _gc_rss():

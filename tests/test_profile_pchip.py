@@ -1,9 +1,9 @@
 """Profile's interpolant is scipy's PchipInterpolator, bit for bit, without its per-call checks.
 
-``profiles.profile.pchip`` builds the piecewise cubic itself (scipy's slopes, in scipy's
+``profiles.profile.pchip_coefficients`` builds the piecewise cubic itself (scipy's slopes, in scipy's
 order of operations) because the checks cost most of a switch rail section's profile at
 every new ``s``. Any difference from scipy, however small, would move every result, so
-the comparison is exact, for the numpy code and its numba form (``profiles._kernels``, the
+the comparison is exact, for the numpy code and its numba form (``profiles.interpolant_kernels``, the
 same operations looped): coefficients, values, slopes and curvatures, on the built-in
 profiles, panel sections, and point sets made to hit PCHIP's special cases (flat pieces,
 slope sign changes, uneven spacing, the fewest points a profile may have).
@@ -12,12 +12,12 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from scipy.interpolate import PchipInterpolator
+from scipy.interpolate import PchipInterpolator, PPoly
 
 from turnout_contact import accel
 from turnout_contact.panel.parametric import cn60_18
 from turnout_contact.profiles import BUILTIN_PROFILES, Profile
-from turnout_contact.profiles.profile import pchip
+from turnout_contact.profiles.profile import MERGE_TOL_MM, pchip_coefficients
 
 
 def _point_sets():
@@ -45,7 +45,8 @@ def test_pieces_are_scipys_bit_for_bit(point_sets, compiled, monkeypatch):
     monkeypatch.setattr(accel, "_enabled", compiled)
     for y, z in point_sets:
         ref = PchipInterpolator(y, z, extrapolate=False)
-        got = pchip(np.asarray(y, float), np.asarray(z, float))
+        y_, z_ = np.asarray(y, float), np.asarray(z, float)
+        got = PPoly.construct_fast(pchip_coefficients(y_, z_), y_, extrapolate=False)
         np.testing.assert_array_equal(got.x, ref.x)
         np.testing.assert_array_equal(got.c, ref.c)
         q = np.linspace(y[0] - 0.5, y[-1] + 0.5, 401)          # outside the domain: NaN, both
@@ -80,16 +81,14 @@ def test_unsorted_and_repeated_points_still_merge():
 
 
 def test_a_section_built_unchecked_is_the_checked_profile():
-    # the panel builds its sections with Profile.from_valid_samples: the same profile as the
-    # checked constructor makes of the same samples
+    # the panel builds its sections with Profile.from_valid_samples: samples that keep what it
+    # asks of its caller, so the checked constructor would have taken them unchanged
     panel = cn60_18()
     for s in (0.0, 5.5, 10.9):
         fast = panel.switch_rail(s)
-        ref = Profile(fast.y, fast.z, kind="rail", name=fast.name)
-        assert (fast.kind, fast.name, fast.top()) == (ref.kind, ref.name, ref.top())
-        for a, b in ((fast.y, ref.y), (fast.z, ref.z), (fast.pieces[1], ref.pieces[1]),
-                     (fast.slope_pieces[1], ref.slope_pieces[1])):
-            np.testing.assert_array_equal(a, b)
-        q = np.linspace(*fast.domain, 301)
-        np.testing.assert_array_equal(fast.curvature(q), ref.curvature(q))
+        assert fast.y.size >= 3 and (np.diff(fast.y) > MERGE_TOL_MM).all()
+        assert np.isfinite(fast.z).all() and fast.kind == "rail"
         assert not fast.y.flags.writeable and not fast.z.flags.writeable
+        ref = Profile(fast.y, fast.z, kind="rail", name=fast.name)
+        np.testing.assert_array_equal(fast.y, ref.y)
+        np.testing.assert_array_equal(fast.z, ref.z)

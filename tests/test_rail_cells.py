@@ -51,8 +51,8 @@ def test_compiled_cells_are_numpys(case):
     np.testing.assert_array_equal(fast.base, ref.base)
     np.testing.assert_array_equal(fast.rise, ref.rise)
     assert fast.open_ends == ref.open_ends
-    if z_b is not None:          # the envelope's cells are the cells of the upper envelope
-        np.testing.assert_array_equal(ref.base, RailCells(np.minimum(z_a, z_b)).base)
+    if z_b is not None:          # the compiled envelope (no minimum formed) is the cells of the upper envelope
+        np.testing.assert_array_equal(fast.base, _cells(False, np.minimum(z_a, z_b)).base)
 
 
 def test_compiled_grid_sampling_is_numpys():

@@ -37,13 +37,14 @@ import tempfile
 import time
 from pathlib import Path
 
-MODULE = "_compiled_kernels"       # aot_kernels.MODULE
-MANIFEST = MODULE + ".json"        # aot_kernels.MANIFEST
+# the module's and manifest's names: turnout_contact.aot_kernels.MODULE and .MANIFEST, imported
+# where used (the steps run as scripts put the package to compile on the path first)
 
 
 def ship(package: Path, solver_src: Path, section_grid: Path | None) -> str:
     """Put the compiled kernels of ``solver_src`` (the package folder) into ``package`` (its
     staged copy), from the cache or compiled now; returns what happened, for the build output."""
+    from turnout_contact.aot_kernels import MANIFEST
     if importlib.util.find_spec("numba") is None:
         return "numba is not installed here: the FMU runs the numpy kernels (pip install numba, then rebuild)"
     import numba
@@ -98,6 +99,7 @@ def _compile(package: Path, solver_src: Path, section_grid: Path | None, work: P
 
 
 def _copy(module: Path, package: Path, how: str) -> str:
+    from turnout_contact.aot_kernels import MANIFEST
     size = 0
     for f in module.iterdir():
         shutil.copy2(f, package / f.name)
@@ -266,6 +268,7 @@ def compile_module(recorded: dict, out_dir: Path) -> tuple[Path, dict]:
     import importlib
     from numba.pycc import CC
     from turnout_contact import accel
+    from turnout_contact.aot_kernels import MODULE
     for name in recorded["modules"]:      # every module the workload imported (kernels defined)
         importlib.import_module(name)
     cc = CC(MODULE)
@@ -309,6 +312,7 @@ def main(argv=None):
         return
     import numba
     import numpy
+    from turnout_contact.aot_kernels import MANIFEST
     recorded = json.loads(args.kinds.read_text())
     args.out_dir.mkdir(parents=True, exist_ok=True)
     path, manifest = compile_module(recorded, args.out_dir)

@@ -71,7 +71,8 @@ def use_ahead_of_time() -> str | None:
                 use_exports(aot_kernels.load())
             except aot_kernels.Unavailable as e:
                 _refused = str(e)
-                _enabled = False        # numpy, never the JIT's compile pause
+        if _refused is not None:
+            _enabled = False            # numpy from now on, never the JIT's compile pause
     return _refused
 
 

@@ -27,6 +27,7 @@ import numpy as np
 
 from .. import accel
 from ..contact.local import LocalGeometry
+from ..profiles.interpolant_kernels import piece_value
 from .candidates import tangent_plane_angle
 from .equilibrium import COLLAPSED_BRACKET_RAD, MAX_ROLL_STEP_RAD, STEP_TOLERANCE_MM, Equilibrium, _refine_one
 from .rail_grid import ABSENT, ABSENT_LIMIT, RailCells, RailGridSpec
@@ -436,13 +437,7 @@ def _ppoly(x, c, y):
     if not (x[0] <= y and y <= x[n - 1]):   # also NaN
         return np.nan
     i = min(_bisect(x, y, True), n - 1) - 1
-    s = y - x[i]
-    res = 0.0
-    z = 1.0
-    for k in range(c.shape[0] - 1, -1, -1):
-        res += c[k, i] * z
-        z *= s
-    return res
+    return piece_value(c, i, y - x[i])
 
 
 @accel.kernel

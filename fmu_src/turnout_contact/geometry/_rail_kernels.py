@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from .. import accel
-from ..profiles._kernels import ppoly_values
+from ..profiles.interpolant_kernels import ppoly_values
 from .rail_grid import ABSENT, ABSENT_LIMIT
 
 

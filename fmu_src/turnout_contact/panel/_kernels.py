@@ -7,7 +7,7 @@
   of the unrounded surface.
 
 The formulas (``planing.crown_height``, ``flank_bound``, ``unrounded_surface``, the head's
-``profiles._kernels.ppoly_values``) have their one home in the numpy modules and are
+``profiles.interpolant_kernels.ppoly_values``) have their one home in the numpy modules and are
 compiled here as they stand, per sample.
 
 numpy forms every sum of the opening (each disc centre over each sample under it, and
@@ -28,7 +28,7 @@ import math
 import numpy as np
 
 from .. import accel
-from ..profiles._kernels import ppoly_values
+from ..profiles.interpolant_kernels import ppoly_values
 from .planing import VOID_MM, crown_height, flank_bound, unrounded_surface
 
 _surface_at = accel.kernel(unrounded_surface)

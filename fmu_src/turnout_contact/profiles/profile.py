@@ -237,14 +237,9 @@ class Profile:
         return self._new(self._y, self._z, name=name)
 
 
-def pchip(y: np.ndarray, z: np.ndarray) -> PPoly:
-    """scipy's ``PchipInterpolator(y, z, extrapolate=False)``, without its input checks
-    (:func:`pchip_coefficients` as a piecewise polynomial)."""
-    return PPoly.construct_fast(pchip_coefficients(y, z), y, extrapolate=False)
-
-
 def pchip_coefficients(y: np.ndarray, z: np.ndarray) -> np.ndarray:
-    """The coefficients (4, n - 1) of :func:`pchip`'s pieces, highest power first.
+    """The coefficients (4, n - 1) of scipy's ``PchipInterpolator(y, z, extrapolate=False)``
+    pieces without its input checks, highest power first.
 
     ``y`` strictly increasing, at least 3 points, all finite: what :class:`Profile`
     has already made sure of. The checks and array-API dispatch cost about 0.4 ms a
@@ -252,7 +247,7 @@ def pchip_coefficients(y: np.ndarray, z: np.ndarray) -> np.ndarray:
     slopes are scipy's rule (Fritsch-Butland weighted harmonic mean inside, the
     shape-preserving three-point formula at the ends), computed in the same order,
     so the piecewise cubic is bit for bit scipy's (tests/test_profile_pchip.py); the
-    numba kernel (``profiles._kernels``) makes the same numbers in one loop.
+    numba kernel (``profiles.interpolant_kernels``) makes the same numbers in one loop.
     """
     if accel.enabled():
         return _kernels().pchip_coefficients(y, z)
@@ -358,5 +353,5 @@ def _sorted_unique(y: np.ndarray, z: np.ndarray) -> tuple[np.ndarray, np.ndarray
     return np.bincount(gid, weights=y) / counts, np.bincount(gid, weights=z) / counts
 
 
-#: the numba forms (``profiles._kernels``), imported on first use: they import this module
-_kernels = accel.lazy_module("._kernels", __package__)
+#: the numba forms (``profiles.interpolant_kernels``), imported on first use: they import this module
+_kernels = accel.lazy_module(".interpolant_kernels", __package__)

@@ -72,9 +72,7 @@ def run_sweep(spec: SweepSpec, out=None, scheduler: str | None = None, workers: 
 
         def finished(chunk, rows):
             interrupts.check()      # a Ctrl-C whose exception an import callback swallowed
-            rows = normalised(rows)
-            lines[chunk.index] = store.save(chunk.key, rows)
-            done[chunk.index] = rows
+            done[chunk.index], lines[chunk.index] = saved(chunk, rows, store)
 
         def arrived(chunk, rows):
             """A chunk solved by a Dask worker: its rows come all at once."""
@@ -122,7 +120,12 @@ def stored_chunk(chunk, store) -> tuple[list[dict], str | None]:
     """``(rows, csv_lines)`` of a chunk solved, typed and written to ``store``: what a worker
     process does with its chunk, so that this process only gathers the rows (typing them and
     formatting their CSV lines here would take a core from the workers)."""
-    rows = normalised(solve_chunk(chunk))
+    return saved(chunk, solve_chunk(chunk), store)
+
+
+def saved(chunk, rows, store) -> tuple[list[dict], str | None]:
+    """``(rows, csv_lines)``: a chunk's solved rows typed, and written to ``store``."""
+    rows = normalised(rows)
     return rows, store.save(chunk.key, rows)
 
 

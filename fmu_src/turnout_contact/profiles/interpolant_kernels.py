@@ -51,7 +51,6 @@ def ppoly_values(x, c, yq):
     """The piecewise polynomial (breakpoints ``x``, coefficients ``c``, highest power first)
     at each of ``yq``; NaN outside ``[x[0], x[-1]]``."""
     n = x.size
-    k = c.shape[0]
     out = np.empty(yq.size)
     i = 0
     for q in range(yq.size):
@@ -76,11 +75,18 @@ def ppoly_values(x, c, yq):
                     else:
                         hi = mid
                 i = lo
-        s = v - x[i]
-        res = 0.0
-        p = 1.0
-        for r in range(k - 1, -1, -1):
-            res += c[r, i] * p
-            p *= s
-        out[q] = res
+        out[q] = piece_value(c, i, v - x[i])
     return out
+
+
+@accel.kernel
+def piece_value(c, i, s):
+    """Piece ``i`` of the coefficients ``c`` (highest power first) at ``s`` past its breakpoint,
+    summed in scipy's order (``profile.ppoly_at``): every compiled evaluation of a profile's
+    pieces (here, and the geometry kernels' at one point) goes through it."""
+    res = 0.0
+    p = 1.0
+    for r in range(c.shape[0] - 1, -1, -1):
+        res += c[r, i] * p
+        p *= s
+    return res
