@@ -19,15 +19,13 @@ overhead added, stays within 2 ms.
 from __future__ import annotations
 
 import argparse
-import json
-import os
 import statistics
-import subprocess
 import sys
 import time
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[1]
+import compare_trees
+
 TRAJECTORIES = {"2.5 mm": (5.0, 0.0025), "20 mm": (0.3, 0.02)}
 
 
@@ -57,13 +55,6 @@ def _child(mode: str, steps: int) -> dict:
     return out
 
 
-def _run(tree: Path, mode: str, steps: int) -> dict:
-    env = dict(os.environ, PYTHONPATH=str(tree / "fmu_src"))
-    res = subprocess.run([sys.executable, str(Path(__file__).resolve()), "--child", mode, "--steps", str(steps)],
-                         env=env, capture_output=True, text=True, check=True)
-    return json.loads(res.stdout.splitlines()[-1])
-
-
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--against", type=Path, help="another source tree to measure in alternation")
@@ -72,20 +63,18 @@ def main(argv=None) -> int:
     ap.add_argument("--child", choices=("numba", "numpy"), help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
     if args.child:
-        print(json.dumps(_child(args.child, args.steps)))
+        compare_trees.report(_child(args.child, args.steps))
         return 0
-    trees = {"this": ROOT} if args.against is None else {"other": args.against.resolve(), "this": ROOT}
-    runs = {}
-    for _ in range(args.rounds):
-        for mode in ("numba", "numpy"):
-            for label, tree in trees.items():
-                runs.setdefault((label, mode), []).append(_run(tree, mode, args.steps))
+    trees = compare_trees.trees(args.against and args.against / "fmu_src")
+    runs = {(label, mode): (src, mode) for mode in ("numba", "numpy") for label, src in trees.items()}
+    best_runs = compare_trees.best_of(
+        lambda run: compare_trees.run_child(__file__, run[0], "--child", run[1], "--steps", args.steps),
+        runs, args.rounds)
     print(f"{'tree':6s} {'path':6s} {'trajectory':10s} {'step ms':>8s} {'max ms':>7s} {'section':>8s} {'rest':>6s}")
     best = {}
-    for (label, mode), rs in runs.items():
+    for (label, mode), figures in best_runs.items():
         for name in TRAJECTORIES:
-            fig = {k: min(r[name][k] for r in rs) for k in ("step", "max", "section", "rest")}
-            best[label, mode, name] = fig
+            fig = best[label, mode, name] = figures[name]
             print(f"{label:6s} {mode:6s} {name:10s} {fig['step']:8.3f} {fig['max']:7.2f} {fig['section']:8.3f} "
                   f"{fig['rest']:6.3f}")
     if args.against is not None:

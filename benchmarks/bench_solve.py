@@ -13,18 +13,15 @@ from __future__ import annotations
 
 import argparse
 import cProfile
-import json
-import os
 import pstats
 import statistics
-import subprocess
 import sys
 import time
-from pathlib import Path
 
 import numpy as np
 
-HERE = Path(__file__).resolve().parents[1] / "fmu_src"
+import compare_trees
+
 TARGET_MS = {True: 0.3, False: 1.0}      # per new case, both modes: numba, numpy
 SINGLE_CASES = 400
 
@@ -79,43 +76,26 @@ def measure(n_batch: int) -> dict:
             f"batch of {n_batch}, both modes, per case, CPU": batch_cpu_ms / n_batch}
 
 
-def child(src: str, n_batch: int) -> dict:
-    env = dict(os.environ, PYTHONPATH=src)
-    r = subprocess.run([sys.executable, __file__, "--child", "--n", str(n_batch)], check=True,
-                       capture_output=True, text=True, env=env)
-    return json.loads(r.stdout.strip().splitlines()[-1])
-
-
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--n", type=int, default=1000, help="batch size (default 1000)")
     ap.add_argument("--profile", action="store_true", help="print where the time goes")
-    ap.add_argument("--compare", metavar="FMU_SRC", help="another tree's fmu_src, measured alongside")
-    ap.add_argument("--repeat", type=int, default=1, help="alternating rounds with --compare (best kept)")
-    ap.add_argument("--child", action="store_true", help=argparse.SUPPRESS)
+    compare_trees.add_options(ap)
     args = ap.parse_args()
     if args.child:
-        print(json.dumps(measure(args.n)))
+        compare_trees.report(measure(args.n))
         return
     if args.compare:
-        trees = {"other": str(Path(args.compare).resolve()), "this": str(HERE)}
-        best: dict = {name: {} for name in trees}
-        for _ in range(args.repeat):
-            for name, src in trees.items():
-                for k, v in child(src, args.n).items():
-                    best[name][k] = v if k == "numba" else min(v, best[name].get(k, v))
+        best = compare_trees.best_of_children(__file__, args.compare, args.repeat, "--n", args.n)
         numba = best["this"].pop("numba")
         best["other"].pop("numba")
         print(f"ms, best of {args.repeat} alternating rounds; numba {'on' if numba else 'off'}")
-        print(f"{'figure':50s} {'other':>8s} {'this':>8s} {'other/this':>10s}")
-        for k, t in best["this"].items():
-            o = best["other"][k]
-            print(f"{k:50s} {o:8.3f} {t:8.3f} {o / t:9.2f}x")
+        compare_trees.table(best, "figure", width=50)
         full = best["this"]["one full solve, both modes"]
         print(f"target: one new case, both modes, {TARGET_MS[numba]} ms: {full:.3f} ms, "
               f"ratio {full / TARGET_MS[numba]:.1f}")
         return
-    sys.path.insert(0, str(HERE))
+    sys.path.insert(0, str(compare_trees.HERE))
     res = measure(args.n)
     numba = res.pop("numba")
     for k, v in res.items():

@@ -22,7 +22,9 @@ import sys
 import time
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "fmu_src"))
+import compare_trees
+
+sys.path.insert(0, str(compare_trees.HERE))
 
 from turnout_contact.sweep import SweepSpec, parse_values, run_sweep  # noqa: E402
 from turnout_contact.sweep import solve_chunk as chunk_mod  # noqa: E402
@@ -92,12 +94,11 @@ def command_run(src: str) -> dict:
     import resource
     import subprocess
     import tempfile
-    env = dict(os.environ, PYTHONPATH=src)
     with tempfile.TemporaryDirectory() as d:
         before = resource.getrusage(resource.RUSAGE_CHILDREN)
         t0 = time.perf_counter()
         subprocess.run([sys.executable, "-m", "turnout_contact", *FIG13_COMMAND, "--out", d], check=True,
-                       capture_output=True, env=env)
+                       capture_output=True, env=compare_trees.env_for(src))
         wall = time.perf_counter() - t0
         after = resource.getrusage(resource.RUSAGE_CHILDREN)
         record = json.loads((Path(d) / "sweep.json").read_text())
@@ -107,23 +108,12 @@ def command_run(src: str) -> dict:
 
 
 def commands(compare: str | None, repeat: int) -> int:
-    here = str(Path(__file__).resolve().parents[1] / "fmu_src")
-    trees = {"this": here} if not compare else {"other": str(Path(compare).resolve()), "this": here}
-    best: dict = {name: {} for name in trees}
-    for _ in range(repeat):
-        for name, src in trees.items():
-            for k, v in command_run(src).items():
-                best[name][k] = v if k == "scheduler" else min(v, best[name].get(k, v))
+    best = compare_trees.best_of(command_run, compare_trees.trees(compare), repeat)
     print(f"turnout-contact {' '.join(FIG13_COMMAND)} --out DIR; best of {repeat}; {os.cpu_count()} CPUs; "
           f"scheduler {best['this'].pop('scheduler')}")
-    names = list(trees)
     if compare:
         best["other"].pop("scheduler")
-    print(f"{'figure':32s} " + " ".join(f"{n:>8s}" for n in names) + ("   other/this" if compare else ""))
-    for k in best["this"]:
-        vals = [best[n][k] for n in names]
-        ratio = f"   {vals[0] / vals[1]:9.2f}x" if compare else ""
-        print(f"{k:32s} " + " ".join(f"{v:8.2f}" for v in vals) + ratio)
+    compare_trees.table(best, "figure", width=32, digits=2)
     t = best["this"]
     print(f"targets: solving {TARGET_SOLVING_S} s (ratio {t['solving, as reported (s)'] / TARGET_SOLVING_S:.2f}), "
           f"command {TARGET_COMMAND_S} s (ratio {t['command wall (s)'] / TARGET_COMMAND_S:.2f})")
@@ -137,8 +127,7 @@ def main() -> int:
     ap.add_argument("--profile", type=int, default=0, metavar="TOP", help="cProfile the in-process run")
     ap.add_argument("--skip-dask", action="store_true")
     ap.add_argument("--command", action="store_true", help="time the Figure 13 command itself")
-    ap.add_argument("--compare", metavar="FMU_SRC", help="with --command: another tree alongside")
-    ap.add_argument("--repeat", type=int, default=1, help="with --command: alternating rounds")
+    compare_trees.add_options(ap, note="with --command: ", child=False)
     args = ap.parse_args()
     if args.command:
         return commands(args.compare, args.repeat)

@@ -20,18 +20,17 @@ Prints figures and ratios; it is not a timed test (numbers vary by ±30 % with l
 from __future__ import annotations
 
 import argparse
-import json
 import subprocess
 import sys
 import tempfile
 import time
 from pathlib import Path
 
-HERE = Path(__file__).resolve().parents[1] / "fmu_src"
+import compare_trees
 
 
-def measure(src: str) -> dict:
-    """Runs inside the child process whose path starts with ``src``."""
+def measure() -> dict:
+    """Runs inside the child process, its tree first on the path."""
     import inspect
 
     from turnout_contact.sweep import SweepSpec, parse_values, result_table, runner
@@ -79,46 +78,26 @@ def startup(src: str) -> float:
     with tempfile.TemporaryDirectory() as d:
         t = time.perf_counter()
         subprocess.run([sys.executable, "-m", "turnout_contact", "sweep", "--s", "5.6", "--y", "3",
-                        "--out", d, "--no-progress"], check=True, capture_output=True,
-                       env={"PYTHONPATH": src, "PATH": "/usr/bin:/bin"})
+                        "--out", d, "--no-progress"], check=True, capture_output=True, env=compare_trees.env_for(src))
         return time.perf_counter() - t
 
 
 def child(src: str) -> dict:
-    r = subprocess.run([sys.executable, __file__, "--child", src], check=True, capture_output=True,
-                       text=True, env={"PYTHONPATH": src, "PATH": "/usr/bin:/bin"})
-    res = json.loads(r.stdout.strip().splitlines()[-1])
+    res = compare_trees.run_child(__file__, src, "--child")
     res["start-up (one-case command)"] = startup(src)
     return res
 
 
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--compare", metavar="FMU_SRC", help="another tree's fmu_src, measured alongside")
-    ap.add_argument("--repeat", type=int, default=1, help="alternating rounds (the best of each is shown)")
-    ap.add_argument("--child", metavar="FMU_SRC", help=argparse.SUPPRESS)
+    compare_trees.add_options(ap)
     args = ap.parse_args()
     if args.child:
-        print(json.dumps(measure(args.child)))
+        compare_trees.report(measure())
         return 0
-    trees = {"this": str(HERE)}
-    if args.compare:
-        trees = {"other": str(Path(args.compare).resolve()), **trees}
-    best: dict = {name: {} for name in trees}
-    for _ in range(args.repeat):
-        for name, src in trees.items():
-            for k, v in child(src).items():
-                best[name][k] = min(v, best[name].get(k, v))
-    keys = [k for k in best["this"] if k != "rows"]
+    best = compare_trees.best_of(child, compare_trees.trees(args.compare), args.repeat)
     print(f"Figure 13 grid, {best['this']['rows']} rows; seconds, best of {args.repeat}")
-    if args.compare:
-        print(f"{'part':32s} {'other':>8s} {'this':>8s} {'other/this':>10s}")
-        for k in keys:
-            o, t = best["other"][k], best["this"][k]
-            print(f"{k:32s} {o:8.3f} {t:8.3f} {o / t:9.2f}x")
-    else:
-        for k in keys:
-            print(f"{k:32s} {best['this'][k]:8.3f}")
+    compare_trees.table(best, "part", width=32, keys=[k for k in best["this"] if k != "rows"])
     return 0
 
 

@@ -12,8 +12,9 @@ shared machine disturb it less than the wall clock), best of 3 in each fresh pro
 * rigid geometry: ``RigidGeometry.solve_many`` alone (a second model, so nothing is shared);
 * first mode: ``solve_many`` with the relative motion considered (rigid, force laws, sharing);
 * second mode: ``solve_many`` ignored (laws cached: load sharing and solution only);
-* rows: ``solve_chunk._row`` of both modes' solutions; typing + CSV lines: ``normalised``
-  and ``csv_lines`` of those rows, what a worker does to write its chunk file;
+* rows: ``Solution.scalars`` of both modes' solutions (a chunk's row is these and two short
+  text columns, mode and error); typing + CSV lines: ``normalised`` and ``csv_lines`` of
+  those rows, what a worker does to write its chunk file;
 * force laws = first mode - rigid geometry - second mode.
 
 Prints figures and ratios; it is not a timed test.
@@ -21,14 +22,11 @@ Prints figures and ratios; it is not a timed test.
 from __future__ import annotations
 
 import argparse
-import json
-import os
-import subprocess
 import sys
 import time
-from pathlib import Path
 
-HERE = Path(__file__).resolve().parents[1] / "fmu_src"
+import compare_trees
+
 PARTS = ("rigid geometry", "first mode (rigid + laws + sharing)", "second mode (sharing + solution)",
          "rows (scalars)", "typing + CSV lines")
 
@@ -37,7 +35,6 @@ def measure() -> dict:
     import numpy as np
 
     from turnout_contact import ContactModel
-    from turnout_contact.sweep import solve_chunk as chunk_mod
     from turnout_contact.sweep.result_table import csv_lines, normalised
 
     s_all = np.round(np.arange(5.2, 6.21, 0.01), 2)
@@ -67,8 +64,7 @@ def measure() -> dict:
             first = timed(PARTS[1], lambda: model.solve_many(S, Y, 80e3, relative_motion=True, opposite_wheel=False))
             second = timed(PARTS[2], lambda: model.solve_many(S, Y, 80e3, relative_motion=False,
                                                               opposite_wheel=False))
-            rows = timed(PARTS[3], lambda: [chunk_mod._row(x, True) for x in first]
-                         + [chunk_mod._row(x, False) for x in second])
+            rows = timed(PARTS[3], lambda: [x.scalars() for x in first] + [x.scalars() for x in second])
             timed(PARTS[4], lambda: csv_lines(normalised(rows), list(rows[0]), typed=True))
         for part, v in spent.items():
             best[part] = min(best.get(part, float("inf")), 1e3 * v / n)
@@ -77,34 +73,16 @@ def measure() -> dict:
     return best
 
 
-def child(src: str) -> dict:
-    r = subprocess.run([sys.executable, __file__, "--child"], check=True, capture_output=True, text=True,
-                       env=dict(os.environ, PYTHONPATH=src))
-    return json.loads(r.stdout.strip().splitlines()[-1])
-
-
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--compare", metavar="FMU_SRC", help="another tree's fmu_src, measured alongside")
-    ap.add_argument("--repeat", type=int, default=1, help="alternating rounds (the best of each is kept)")
-    ap.add_argument("--child", action="store_true", help=argparse.SUPPRESS)
+    compare_trees.add_options(ap)
     args = ap.parse_args()
     if args.child:
-        print(json.dumps(measure()))
+        compare_trees.report(measure())
         return 0
-    trees = {"this": str(HERE)} if not args.compare else {"other": str(Path(args.compare).resolve()),
-                                                           "this": str(HERE)}
-    best: dict = {name: {} for name in trees}
-    for _ in range(args.repeat):
-        for name, src in trees.items():
-            for k, v in child(src).items():
-                best[name][k] = min(v, best[name].get(k, v))
+    best = compare_trees.best_of_children(__file__, args.compare, args.repeat)
     print(f"CPU ms per case, both modes; best of 3 x {args.repeat}")
-    print(f"{'part':48s} " + " ".join(f"{n:>7s}" for n in trees) + ("  other/this" if args.compare else ""))
-    for k in best["this"]:
-        vals = [best[n][k] for n in trees]
-        ratio = f"  {vals[0] / vals[1]:9.2f}x" if args.compare else ""
-        print(f"{k:48s} " + " ".join(f"{v:7.3f}" for v in vals) + ratio)
+    compare_trees.table(best, "part", width=48)
     return 0
 
 
