@@ -11,7 +11,7 @@ pytest.importorskip("numba")
 
 from turnout_contact import accel  # noqa: E402
 from turnout_contact.contact import AnalynContact, HertzContact, LocalGeometry  # noqa: E402
-from turnout_contact.load_sharing import _LAW_APPROACH_MM  # noqa: E402
+from turnout_contact.load_sharing import _LAW_APPROACH_MM, force23_table  # noqa: E402
 from turnout_contact.model import ContactModel  # noqa: E402
 
 if not accel.enabled():
@@ -49,6 +49,10 @@ def check_contact(kernels, contact: AnalynContact):
         assert_close(kernels(True, method, arg), kernels(False, method, arg))
     for d in PATCH_APPROACHES:
         assert_close(kernels(True, contact.peak_and_area, d), kernels(False, contact.peak_and_area, d))
+    # a force law's table in one call (law_force23) is numpy's force23_table of the numpy force
+    table = kernels(True, contact.force23_table, _LAW_APPROACH_MM)
+    assert_close(table, force23_table(kernels(False, contact.force, _LAW_APPROACH_MM)))
+    assert np.all(np.diff(table) >= 0.0)
     N = 0.5 * float(kernels(False, contact.force, 0.05)) + 1.0
     assert kernels(True, contact.approach, N) == pytest.approx(kernels(False, contact.approach, N), rel=1e-12)
 

@@ -44,8 +44,13 @@ def test_compiled_kernels_give_the_numpy_outputs(runs):
 def test_every_kernel_called_is_compiled_and_none_falls_back(runs):
     c = runs["compiled"]["compiled"]
     assert c["fallbacks"] == {}
-    # each export ran, so the workload build_fmu.py records on covers what these runs call, no more
-    assert sorted(c["calls"]) == c["exported"]
+    # each export ran, so the workload build_fmu.py records on covers what these runs call, no more;
+    # but ANALYN's force at a list of approaches (well_forces), which the FMU's normal_model "exact"
+    # calls to place its law's nodes (AnalynContact.approach): the default model's force laws take
+    # their table from law_force23 in one call, and these runs use the default model
+    assert set(c["calls"]) <= set(c["exported"])
+    assert set(c["exported"]) - set(c["calls"]) <= {"contact._kernels:well_forces"}
+    assert "contact._kernels:law_force23" in c["calls"]
     assert {"geometry._kernels:_roll_batch", "contact._kernels:setup_field", "load_sharing_kernels:share"} <= set(c["exported"])
     assert not runs["compiled"]["numba_imported"] and not runs["numpy"]["numba_imported"]
     assert not any("numpy form" in m for m in runs["compiled"]["log"])

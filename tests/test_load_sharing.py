@@ -15,7 +15,7 @@ from turnout_contact.errors import LoadSharingError
 from turnout_contact.contact.local import LocalGeometry
 from turnout_contact.foundation import WinklerFoundation
 from turnout_contact.geometry.candidates import CandidatePoint
-from turnout_contact.load_sharing import ForceLaw, share_load
+from turnout_contact.load_sharing import ForceLaw, force23_table, share_load
 
 E, NU = 206000.0, 0.3
 A_LONG = 1.0 / (2 * 430.0)
@@ -53,6 +53,25 @@ def test_tabulated_law_matches_hertz():
         d = hz.approach(N)
         assert float(lw.normal_force(d)) == pytest.approx(N, rel=2e-3)
         assert lw.vertical_force_scalar(d) == pytest.approx(float(lw.vertical_force(d)), rel=1e-12)
+
+
+def test_law_table_is_the_running_maximum_of_the_force_floored_at_zero():
+    # a dip (a merge blend's) and negative forces are flattened; N^(2/3) as the table interpolates
+    N = np.array([-1.0, 0.0, 8.0, 6.0, 27.0, 20.0, 64.0])
+    assert np.array_equal(force23_table(N), np.array([0.0, 0.0, 8.0, 8.0, 27.0, 27.0, 64.0]) ** (2.0 / 3.0))
+    assert force23_table(N)[-1] == pytest.approx(16.0, rel=1e-15)
+
+
+def test_tabulated_law_of_each_normal_model_is_monotone_from_zero():
+    # analyn and hertz build their tables by different calls (ANALYN's in one compiled call)
+    for model in ("analyn", "hertz"):
+        lw = ForceLaw.of(candidate("stock", 0.0), E, NU, normal_model=model)
+        f23 = lw.force23
+        assert f23[0] == 0.0 and np.all(np.diff(f23) >= 0.0) and f23[-1] > 0.0
+        assert lw.normal_force_scalar(0.01) == pytest.approx(float(lw.normal_force(0.01)), rel=1e-12)
+    # the hertz model's table is Hertz's law itself at the table's approaches
+    hz = HertzContact(A_LONG, 1 / 600.0, E, NU)
+    np.testing.assert_allclose(lw.force23, hz.force(lw.approach_mm) ** (2.0 / 3.0), rtol=1e-9, atol=1e-12)
 
 
 @pytest.mark.parametrize("relative, gap", [(True, 0.3), (False, 0.05)])

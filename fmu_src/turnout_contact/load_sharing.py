@@ -31,6 +31,8 @@ from .geometry.candidates import CandidatePoint
 
 #: normal approaches (mm) at which each force-approach law is tabulated
 _LAW_APPROACH_MM = np.concatenate(([0.0], np.geomspace(1e-5, 1.0, 60)))
+#: the same approaches as plain floats (every built law's ``_a``: the scalar path's)
+_LAW_APPROACH_TUPLE = tuple(_LAW_APPROACH_MM.tolist())
 #: smallest normal approach at which a patch is resolved (mm); below it patches are scaled
 _MIN_PATCH_APPROACH_MM = 1e-6
 #: the numba form of the root find (``load_sharing_kernels``), imported on first use
@@ -108,9 +110,15 @@ class ForceLaw:
         self._a, self._f = tuple(approach.tolist()), tuple(f23.tolist())
 
     def _build(self) -> None:
-        N = np.asarray(self.contact.force(_LAW_APPROACH_MM), dtype=float)
-        N = np.maximum.accumulate(np.maximum(N, 0.0))  # monotone by construction
-        self._set_table(_LAW_APPROACH_MM, N ** (2.0 / 3.0))
+        contact = self.contact
+        # ANALYN's table in one call (compiled when the kernels are), the other models' from their force
+        table = getattr(contact, "force23_table", None)
+        if table is not None:
+            f23 = table(_LAW_APPROACH_MM)
+        else:
+            f23 = force23_table(np.asarray(contact.force(_LAW_APPROACH_MM), dtype=float))
+        self._approach, self._f23 = _LAW_APPROACH_MM, f23
+        self._a, self._f = _LAW_APPROACH_TUPLE, tuple(f23.tolist())
 
     @property
     def contact(self):
@@ -214,6 +222,13 @@ class ForceLaw:
             k = len(a) - 1
         f23 = f[k - 1] + (f[k] - f[k - 1]) * (d - a[k - 1]) / (a[k] - a[k - 1])
         return f23 ** 1.5 if f23 > 0.0 else 0.0
+
+
+def force23_table(N: np.ndarray) -> np.ndarray:
+    """A force law's table column from its normal forces ``N`` (N) at increasing approaches:
+    ``N^(2/3)`` of their running maximum floored at 0, so the law is monotone by construction
+    (an ANALYN merge blend can dip by ~1 %). ``contact._kernels.law_force23`` is its numba twin."""
+    return np.maximum.accumulate(np.maximum(N, 0.0)) ** (2.0 / 3.0)
 
 
 @dataclass(frozen=True)

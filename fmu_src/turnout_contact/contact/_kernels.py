@@ -99,6 +99,23 @@ def well_forces(delta, wi, wf, hs, cum, u, eps_x, F, A, dt, min_strips, E_star):
 
 
 @kernel
+def law_force23(delta, wi, wf, hs, cum, u, eps_x, F, A, dt, min_strips, E_star):
+    """``load_sharing.force23_table(AnalynContact.force(delta))`` in one call: at the increasing
+    approaches delta, the running maximum of the force (floored at 0) to the power 2/3, the
+    table of a ``ForceLaw``. The regions' shares are added left to right, as numpy's sum does."""
+    f = well_forces(delta, wi, wf, hs, cum, u, eps_x, F, A, dt, min_strips, E_star)
+    out = np.empty(delta.size)
+    top = 0.0
+    for i in range(delta.size):
+        N = f[i, 0]
+        for w in range(1, f.shape[1]):
+            N = N + f[i, w]
+        top = max(top, N)  # (0 at first: the floor at 0 of force23_table)
+        out[i] = top ** (2.0 / 3.0)
+    return out
+
+
+@kernel
 def _region_peak_and_area(delta, w, wi, wf, hs, cum, u, eps_x, F, A, dt, min_strips, E_star):
     """``(force, max pressure, area)`` of region w alone at one approach (its own force, before
     its weight): its strips in contact, or its Hertz-fallback ellipse below min_strips strips,

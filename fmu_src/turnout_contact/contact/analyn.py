@@ -301,6 +301,15 @@ class AnalynContact:
         total = self._state(arr.reshape(-1)).sum(axis=1)
         return float(total[0]) if arr.ndim == 0 else total.reshape(arr.shape)
 
+    def force23_table(self, delta: np.ndarray) -> np.ndarray:
+        """``load_sharing.force23_table(self.force(delta))`` at increasing approaches ``delta``
+        (1-D float64, mm): the table column of a ``load_sharing.ForceLaw``, in one compiled call
+        (``_kernels.law_force23``) when the kernels are enabled."""
+        if accel.enabled():
+            return _kernels_module().law_force23(delta, *self._kernel_data())
+        from ..load_sharing import force23_table  # (load_sharing imports this module)
+        return force23_table(self.force(delta))
+
     def region_forces(self, delta) -> np.ndarray:
         """Each region's share of the force (N), shape ``(len(delta), len(regions))``: its own
         force times its weight (the wells' weights pass to their union as the approach floods
