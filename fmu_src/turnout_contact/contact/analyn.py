@@ -307,8 +307,7 @@ class AnalynContact:
         (``_kernels.law_force23``) when the kernels are enabled."""
         if accel.enabled():
             return _kernels_module().law_force23(delta, *self._kernel_data())
-        from ..load_sharing import force23_table  # (load_sharing imports this module)
-        return force23_table(self.force(delta))
+        return _load_sharing_module().force23_table(self.force(delta))
 
     def region_forces(self, delta) -> np.ndarray:
         """Each region's share of the force (N), shape ``(len(delta), len(regions))``: its own
@@ -507,6 +506,8 @@ class AnalynContact:
 
 #: the numba forms (``contact._kernels``), imported on first use: they import this module's constants
 _kernels_module = accel.lazy_module("._kernels", __package__)
+#: ``load_sharing`` (the force-law table's rule), imported on first use: it imports this module
+_load_sharing_module = accel.lazy_module("..load_sharing", __package__)
 
 
 def _ramp_table(u: np.ndarray, q: np.ndarray, dt: float):
