@@ -301,6 +301,14 @@ class AnalynContact:
         total = self._state(arr.reshape(-1)).sum(axis=1)
         return float(total[0]) if arr.ndim == 0 else total.reshape(arr.shape)
 
+    def force23_table(self, delta: np.ndarray) -> np.ndarray:
+        """``load_sharing.force23_table(self.force(delta))`` at increasing approaches ``delta``
+        (1-D float64, mm): the table column of a ``load_sharing.ForceLaw``, in one compiled call
+        (``_kernels.law_force23``) when the kernels are enabled."""
+        if accel.enabled():
+            return _kernels_module().law_force23(delta, *self._kernel_data())
+        return _load_sharing_module().force23_table(self.force(delta))
+
     def region_forces(self, delta) -> np.ndarray:
         """Each region's share of the force (N), shape ``(len(delta), len(regions))``: its own
         force times its weight (the wells' weights pass to their union as the approach floods
@@ -498,6 +506,8 @@ class AnalynContact:
 
 #: the numba forms (``contact._kernels``), imported on first use: they import this module's constants
 _kernels_module = accel.lazy_module("._kernels", __package__)
+#: ``load_sharing`` (the force-law table's rule), imported on first use: it imports this module
+_load_sharing_module = accel.lazy_module("..load_sharing", __package__)
 
 
 def _ramp_table(u: np.ndarray, q: np.ndarray, dt: float):
