@@ -282,8 +282,7 @@ def _closure_scale(laws, load_N: float) -> float:
     Hertzian scaling from the force at 1 um: it sets the bracket's first step and
     the root finder's tolerance, so that a 1e-300 N load is solved as well as 80 kN.
     """
-    first = min(laws, key=lambda lw: lw.candidate.gap_mm)
-    return scale_from_probe(first.vertical_force_scalar(SCALE_PROBE_MM), load_N)
+    return scale_from_probe(first_touching(laws).vertical_force_scalar(SCALE_PROBE_MM), load_N)
 
 
 def scale_from_probe(f1: float, load_N: float) -> float:
@@ -380,7 +379,7 @@ def _compiled_share(laws: list[ForceLaw], load_N: float, K: float | None, rel_to
     load = float(load_N)
     out = np.empty((2, len(laws)))
     # the first-touching law sets the closure scale: the root find always reaches it first
-    min(laws, key=_gap_of).build()
+    first_touching(laws).build()
     while True:
         info, a, f = _packed(laws)
         if info is None:
@@ -398,8 +397,9 @@ def _compiled_share(laws: list[ForceLaw], load_N: float, K: float | None, rel_to
     return LoadShare(approach_mm=d, stock_deflection_mm=w, contacts=contacts, load_N=load)
 
 
-def _gap_of(law: ForceLaw) -> float:
-    return law.candidate.gap_mm
+def first_touching(laws: list[ForceLaw]) -> ForceLaw:
+    """The law whose candidate has the smallest rigid gap: the one the load reaches first."""
+    return min(laws, key=lambda lw: lw.candidate.gap_mm)
 
 
 def _packed(laws: list[ForceLaw]):

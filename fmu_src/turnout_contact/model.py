@@ -314,9 +314,8 @@ class ContactModel:
                         np.broadcast_arrays(s_m, y_mm, load_N, yaw_mrad))
         relative_motion = _check_flag("relative_motion", relative_motion)
         opposite_wheel = _check_flag("opposite_wheel", opposite_wheel)
-        if not _cases_valid(s, y, psi, q):
-            for k in range(s.size):     # the first bad value, named as a single solve names it
-                _check_case(s[k], y[k], psi[k], q[k], None)
+        for k in range(s.size):     # the first bad value, named as a single solve names it
+            _check_case(s[k], y[k], psi[k], q[k], None)
         if s.size:
             self.note_range(float(s.min()))
             self.note_range(float(s.max()))
@@ -422,14 +421,6 @@ def _check_case(s_m, y_mm, yaw_mrad, load_N, opposite_load_N):
     if opposite_load_N is not None:
         opposite_load_N = check_real("opposite_load_N", opposite_load_N, *LOAD_RANGE_N)
     return s_m, y_mm, yaw_mrad, load_N, opposite_load_N
-
-
-def _cases_valid(s, y, psi, q) -> bool:
-    """True when every case of a batch (float arrays) passes ``_check_case``: all finite, the
-    loads in ``LOAD_RANGE_N`` (one screen for the batch; a False is told by ``_check_case``)."""
-    lo, hi = LOAD_RANGE_N
-    return bool(np.isfinite(s).all() and np.isfinite(y).all() and np.isfinite(psi).all()
-                and ((q >= lo) & (q <= hi)).all())
 
 
 def solve(s_m: float, y_mm: float, load_N: float, yaw_mrad: float = 0.0, relative_motion: bool = True,

@@ -21,7 +21,11 @@ import math
 import numpy as np
 
 from ..accel import kernel
-from .analyn import _FALLBACK_STRIPS, _TINY
+from .analyn import _FALLBACK_STRIPS, _TINY, floored_curvature, lateral_curvature_scale, log_curvature_ratio
+
+_curvature_scale = kernel(lateral_curvature_scale)
+_floored = kernel(floored_curvature)
+_log_ratio = kernel(log_curvature_ratio)
 
 #: columns of the per-region scalars wf: bottom of h, the Hertz fallback's approach coefficient
 #: kappa, has a Hertz fallback (1/0), the fallback's alpha, m1 and major-along-x (1/0), and the
@@ -446,7 +450,7 @@ def setup(h, eps_y, q, t, dt, min_prominence, merge_ratio):
 
 
 @kernel
-def strip_factors(h, A, dt, step, min_curvature, table_L, table):
+def strip_factors(h, A, dt, step, table_L, table):
     """``analyn.strip_factors``: ``(A, eps_x, eps_y, F)`` per strip, the lateral curvature the
     second difference of h over ``step`` strips (``analyn.curvature_step``), the shape factors
     interpolated in ``hertz.shape_factor_table``'s ``(table_L, table)``."""
@@ -460,12 +464,12 @@ def strip_factors(h, A, dt, step, min_curvature, table_L, table):
         B[i] = B[s]
     for i in range(n - s, n):
         B[i] = B[n - s - 1]
-    scale = 0.5 / (s * dt) ** 2
+    scale = _curvature_scale(s, dt)
     A_out = np.empty(n)
     L = np.empty(n)
     for i in range(n):
-        A_out[i] = max(A[i], min_curvature)
-        L[i] = math.log(A_out[i] / max(B[i] * scale, min_curvature))
+        A_out[i] = _floored(A[i])
+        L[i] = _log_ratio(A_out[i], B[i] * scale)
     rows = _interp_rows(L, table_L, table)
     return A_out, rows[0], rows[1], rows[2]
 
@@ -524,10 +528,10 @@ def _interp_rows(x, xp, table):
 
 
 @kernel
-def setup_field(h, A, t, dt, step, min_curvature, table_L, table, min_prominence, merge_ratio):
+def setup_field(h, A, t, dt, step, table_L, table, min_prominence, merge_ratio):
     """:func:`strip_factors` and :func:`setup` in one call (what ``AnalynContact`` derives from its
     separation field): ``(A, eps_x, eps_y, F, wells, wi, i_min, wf, hs, cum, u, B)``."""
-    A_f, eps_x, eps_y, F = strip_factors(h, A, dt, step, min_curvature, table_L, table)
+    A_f, eps_x, eps_y, F = strip_factors(h, A, dt, step, table_L, table)
     q = eps_x * F
     wells, wi, i_min, wf, hs, cum, u, B = setup(h, eps_y, q, t, dt, min_prominence, merge_ratio)
     return A_f, eps_x, eps_y, F, wells, wi, i_min, wf, hs, cum, u, B

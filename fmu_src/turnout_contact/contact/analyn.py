@@ -103,10 +103,28 @@ def strip_factors(h: np.ndarray, A: np.ndarray, dt: float):
     np.subtract(h[2 * s:], 2.0 * h[s:n - s], out=B[s:n - s])
     B[s:n - s] += h[:n - 2 * s]
     B[:s], B[n - s:] = B[s], B[n - s - 1]
-    B *= 0.5 / (s * dt) ** 2
-    A = np.maximum(A, MIN_CURVATURE)
-    eps_x, eps_y, F = hertz_shape_factors(np.log(A / np.maximum(B, MIN_CURVATURE)))
+    B *= lateral_curvature_scale(s, dt)
+    A = floored_curvature(A)
+    eps_x, eps_y, F = hertz_shape_factors(log_curvature_ratio(A, B))
     return A, eps_x, eps_y, F
+
+
+# The per-strip rules of strip_factors, for arrays (above) and for one strip's floats (its numba
+# twin, contact/_kernels.py, compiles these same functions).
+def lateral_curvature_scale(s: int, dt: float) -> float:
+    """What turns the second difference of h over ``s`` strips of width ``dt`` into the lateral
+    curvature B (1/mm)."""
+    return 0.5 / (s * dt) ** 2
+
+
+def floored_curvature(c):
+    """A curvature floored at ``MIN_CURVATURE`` (CONTACT's ``hz_min_curv``)."""
+    return np.maximum(c, MIN_CURVATURE)
+
+
+def log_curvature_ratio(A_floored, B):
+    """The Hertz shape factors' argument log(A/B), the lateral curvature B floored as A is."""
+    return np.log(A_floored / np.maximum(B, MIN_CURVATURE))
 
 
 def curvature_step(n: int, dt: float) -> int:
@@ -180,7 +198,7 @@ class AnalynContact:
         t = geom.t
         table_L, table = shape_factor_table()
         (self._A, self._eps_x, self._eps_y, self._F, wells, wi, i_min, wf, hs, cum, u, B) = K.setup_field(
-            self._h, geom.A, t, self._dt, curvature_step(t.size, self._dt), MIN_CURVATURE, table_L, table,
+            self._h, geom.A, t, self._dt, curvature_step(t.size, self._dt), table_L, table,
             prominence, MERGE_FLOOD_RATIO)
         self._crest, self._merge_depth = wf[:, K.CREST], wf[:, K.MERGE_DEPTH]
         self._parent, self._children = wi[:, K.PARENT], wi[:, K.LEFT:K.RIGHT + 1]
