@@ -14,36 +14,41 @@ def _fmu_accel():
     return sys.modules[names[0]]
 
 
-def moving_run(fmu: str, steps: int, runs):
-    """Both solver modes on wheelsets running along the panel, ``runs`` of (start s, advance per
-    step) (a new section_position every step, y drifting 2 -> 6 mm; yaw on every 5th step,
-    rolling on the second half, so that the opposite wheel is solved there): every output of
-    every step, and the kernels' calls."""
+def moving_run(fmu: str, steps: int, runs, cases=({"solver_mode": 0}, {"solver_mode": 1})):
+    """The FMU with each parameter set of ``cases`` (both solver modes by default) on wheelsets
+    running along the panel, ``runs`` of (start s, advance per step) (a new section_position
+    every step, y drifting 2 -> 6 mm; yaw on every 5th step, rolling on the second half, so
+    that the opposite wheel is solved there): every output of every step (rows by
+    ``"<case index> <start> <advance>"``), the log, and the kernels' calls (in all and by case)."""
+    from collections import Counter
     unzipped = unzip(fmu)
-    rows, log = {}, []
-    for mode in (0, 1):
+    rows, log, case_calls, before = {}, [], [], Counter()
+    for i, params in enumerate(cases):
         for start, ds in runs:
-            d = Driver(unzipped, f"mode{mode}")
-            d.set(solver_mode=mode)
+            d = Driver(unzipped, f"case{i}")
+            d.set(**params)
             d.init(section_position=start, lateral_displacement=0.002, wheel_load=80e3)
             out = []
             for k in range(steps):
                 status = d.step(1e-3, section_position=start + ds * (k + 1),
                                 lateral_displacement=0.002 + 0.004 * k / steps, yaw_angle=2e-3 if k % 5 == 4 else 0.0,
                                 forward_speed=20.0 if 2 * k >= steps else 0.0)
-                assert status == 0, (mode, k, status, d.log[-3:])
+                assert status == 0, (params, k, status, d.log[-3:])
                 values = d.outputs()
                 outputs = list(values)
                 out.append([float(v) for v in values.values()])
             d.close()
-            rows[f"{mode} {start} {ds}"] = out
+            rows[f"{i} {start} {ds}"] = out
             log += [m for _, _, m in d.log]
-    accel = _fmu_accel()
-    compiled = accel.ahead_of_time()
+        compiled = _fmu_accel().ahead_of_time()
+        if compiled is not None:
+            case_calls.append(dict(compiled.calls - before))
+            before = Counter(compiled.calls)
     return {"outputs": outputs, "rows": rows, "numba_imported": "numba" in sys.modules,
             "compiled": None if compiled is None else {"exported": sorted(compiled.exported()),
                                                        "calls": dict(compiled.calls),
-                                                       "fallbacks": dict(compiled.fallbacks)},
+                                                       "fallbacks": dict(compiled.fallbacks),
+                                                       "by_case": case_calls},
             "log": log}
 
 
@@ -112,6 +117,41 @@ def mismatched_arguments(fmu: str):
     return {"results": results, "raw_strided": raw_strided, "strided_size": int(strided.size), "calls_after_same": calls_after_same,
             "calls": counters.calls["load_sharing_kernels:share"], "fallbacks": dict(counters.fallbacks),
             "warnings": [str(w.message) for w in caught], "refused": refused}
+
+
+def fallback_in_two_instances(fmu: str):
+    """The FMU with its manifest edited so that no call fits ``load_sharing_kernels.share``'s
+    export (its first argument, the load, declared float32): instance ``a`` steps 3 times, is
+    reset and steps twice more, ``b`` steps 3 times in between. Step statuses, every log record
+    of each instance, the last outputs, the fallback counts."""
+    import json
+    import os
+    from turnout_contact.aot_kernels import MANIFEST
+    unzipped = unzip(fmu)
+    path = os.path.join(unzipped, "resources", "turnout_contact", MANIFEST)
+    with open(path) as f:
+        manifest = json.load(f)
+    for export in manifest["exports"]["load_sharing_kernels:share"]:
+        export["args"][0] = {"kind": "float", "dtype": "<f4"}
+    with open(path, "w") as f:
+        json.dump(manifest, f)
+    a, b = Driver(unzipped, "a"), Driver(unzipped, "b")
+    statuses = {"a": [], "b": []}
+    inputs = dict(section_position=5.8, lateral_displacement=0.003, wheel_load=80e3)
+
+    def steps(name, d, n):
+        d.init(**inputs)
+        statuses[name] += [d.step(1e-3, **inputs) for _ in range(n)]
+
+    steps("a", a, 3)
+    steps("b", b, 3)
+    a.fmu.reset()
+    steps("a", a, 2)
+    outputs = {name: [float(v) for v in d.outputs().values()] for name, d in (("a", a), ("b", b))}
+    a.close()
+    b.close()
+    return {"statuses": statuses, "logs": {"a": a.log, "b": b.log}, "outputs": outputs,
+            "fallbacks": dict(_fmu_accel().ahead_of_time().fallbacks)}
 
 
 if __name__ == "__main__":

@@ -158,7 +158,12 @@ def compiled_sources(package: Path) -> list[Path]:
 
 def _workload(section_grid: str | None) -> int:
     """Solve steps as the FMU does (``switch_panel_contact_fmu``): every path that calls a kernel.
-    Returns how many solves."""
+    Returns how many solves.
+
+    The FMU's file parameters (table_file, a panel file, a profile file) need no solves here:
+    what reads them hands the kernels the built-ins' argument kinds (``Profile`` copies its
+    samples to float64 C arrays, ``ForceLaw`` a table's laws, the load sharing packs them anew),
+    which tests/test_fmu_compiled_kernels.py checks on FMU runs with such files."""
     import warnings
     warnings.simplefilter("ignore")     # the range notes of cases past the panel's ends
     import numpy as np

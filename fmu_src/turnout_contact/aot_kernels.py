@@ -8,7 +8,8 @@ against the argument kinds of the kernel's exports (manifest ``_compiled_kernels
 dtype, rank, contiguity where compiled for C order, writeable, int/float/bool scalars,
 tuples item by item), and a call that matches none runs the kernel's plain Python form
 (the same formulas, slowly), counted in :attr:`CompiledKernels.fallbacks` and warned about
-once per kernel. numba is not needed at run time.
+(RuntimeWarning, at every such call: Python's filters show it once per place, and the FMU
+runtime logs it once per instance, at warning status). numba is not needed at run time.
 """
 from __future__ import annotations
 
@@ -80,9 +81,10 @@ class CompiledKernels:
                     if fits(args):
                         calls[key] += 1
                         return compiled(*args)
-            if not fallbacks[key]:
-                warnings.warn(f"kernel {key}: no compiled form for arguments ({_kinds(args)}); its Python "
-                              "form is used (same results, slower)", RuntimeWarning, stacklevel=2)
+            # every time, not once per process: the filters keep it from flooding, and each FMU
+            # instance (its own log; one after fmi2Reset too) is told about its slow steps
+            warnings.warn(f"kernel {key}: no compiled form for arguments ({_kinds(args)}); its Python "
+                          "form is used (same results, slower)", RuntimeWarning, stacklevel=2)
             fallbacks[key] += 1
             return func(*args, **kwargs)
 
