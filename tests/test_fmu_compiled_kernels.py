@@ -80,11 +80,13 @@ def test_a_fallback_is_logged_at_warning_status_by_every_instance(tmp_path_facto
     r = run_fresh("fallback_in_two_instances", script=SCRIPT, fmu=str(session_fmu(tmp_path_factory)))
     assert r["statuses"] == {"a": [0, 0, 0, 0, 0], "b": [0, 0, 0]}
     for name, log in r["logs"].items():
-        told = [(status, category) for status, category, m in log
-                if m.startswith("RuntimeWarning: kernel load_sharing_kernels:share: no compiled form")]
-        assert told == [(1, "logStatusWarning")] * (2 if name == "a" else 1), (name, log)   # a: once more after reset
+        # share's Python form calls other kernels (not exported: compiled into share): not told again
+        told = [(status, category, m.startswith("RuntimeWarning: kernel load_sharing_kernels:share: no compiled form"))
+                for status, category, m in log if "no compiled form" in m]
+        assert told == [(1, "logStatusWarning", True)] * (2 if name == "a" else 1), (name, log)
     np.testing.assert_allclose(r["outputs"]["a"], r["outputs"]["b"], rtol=1e-12)
     assert r["fallbacks"]["load_sharing_kernels:share"] >= 5
+    assert len(r["fallbacks"]) > 1          # the inner kernels ran their Python form, counted
 
 
 def test_a_rebuild_takes_the_compiled_kernels_from_the_cache(tmp_path_factory, tmp_path):

@@ -9,7 +9,8 @@ dtype, rank, contiguity where compiled for C order, writeable, int/float/bool sc
 tuples item by item), and a call that matches none runs the kernel's plain Python form
 (the same formulas, slowly), counted in :attr:`CompiledKernels.fallbacks` and warned about
 (RuntimeWarning, at every such call: Python's filters show it once per place, and the FMU
-runtime logs it once per instance, at warning status). numba is not needed at run time.
+runtime logs it once per instance, at warning status; the kernels that Python form calls in
+turn are counted, not warned about). numba is not needed at run time.
 """
 from __future__ import annotations
 
@@ -64,6 +65,7 @@ class CompiledKernels:
         self.fallbacks: Counter = Counter()
         #: calls that ran an export, by kernel
         self.calls: Counter = Counter()
+        self._in_python_form = False    # a kernel's Python form is running (its inner calls are not told)
 
     def exported(self) -> set:
         """The kernels with at least one export."""
@@ -81,12 +83,18 @@ class CompiledKernels:
                     if fits(args):
                         calls[key] += 1
                         return compiled(*args)
+            fallbacks[key] += 1
+            if self._in_python_form:    # inside another kernel's Python form: that one was warned about
+                return func(*args, **kwargs)
             # every time, not once per process: the filters keep it from flooding, and each FMU
             # instance (its own log; one after fmi2Reset too) is told about its slow steps
             warnings.warn(f"kernel {key}: no compiled form for arguments ({_kinds(args)}); its Python "
                           "form is used (same results, slower)", RuntimeWarning, stacklevel=2)
-            fallbacks[key] += 1
-            return func(*args, **kwargs)
+            self._in_python_form = True
+            try:
+                return func(*args, **kwargs)
+            finally:
+                self._in_python_form = False
 
         return functools.update_wrapper(call, func)
 
