@@ -65,7 +65,9 @@ class CompiledKernels:
         self.fallbacks: Counter = Counter()
         #: calls that ran an export, by kernel
         self.calls: Counter = Counter()
-        self._in_python_form = False    # a kernel's Python form is running (its inner calls are not told)
+        # a kernel's Python form is running (its inner calls are not told again); one flag, as the
+        # FMU runtime makes one call at a time
+        self._in_python_form = False
 
     def exported(self) -> set:
         """The kernels with at least one export."""
