@@ -17,11 +17,15 @@ import numpy as np
 
 from .. import accel
 from .profile import hermite_pieces, pchip_end_slope, pchip_flat, pchip_inner_slope
+from .profile import piece_value as _piece_value
 
 _flat = accel.kernel(pchip_flat)
 _inner = accel.kernel(pchip_inner_slope)
 _end = accel.kernel(pchip_end_slope)
 _hermite = accel.kernel(hermite_pieces)
+#: a piece's value in scipy's order (``profile.piece_value``): every compiled evaluation of a
+#: profile's pieces (here, and the geometry kernels' at one point) goes through it
+piece_value = accel.kernel(_piece_value)
 #: intervals ppoly_values walks on from the last one before it bisects
 _WALK = 8
 
@@ -77,16 +81,3 @@ def ppoly_values(x, c, yq):
                 i = lo
         out[q] = piece_value(c, i, v - x[i])
     return out
-
-
-@accel.kernel
-def piece_value(c, i, s):
-    """Piece ``i`` of the coefficients ``c`` (highest power first) at ``s`` past its breakpoint,
-    summed in scipy's order (``profile.ppoly_at``): every compiled evaluation of a profile's
-    pieces (here, and the geometry kernels' at one point) goes through it."""
-    res = 0.0
-    p = 1.0
-    for r in range(c.shape[0] - 1, -1, -1):
-        res += c[r, i] * p
-        p *= s
-    return res

@@ -309,13 +309,18 @@ def ppoly_at(x: np.ndarray, c: np.ndarray, y: float) -> float:
     if not x[0] <= y <= x[n - 1]:   # also NaN
         return math.nan
     i = min(bisect.bisect_right(x, y), n - 1) - 1
-    s = y - x[i]
-    c = memoryview(c)
+    return piece_value(memoryview(c), i, y - x[i])
+
+
+def piece_value(c, i: int, s: float) -> float:
+    """Piece ``i`` of the coefficients ``c`` (highest power first) at ``s`` past its breakpoint,
+    in scipy's order (:func:`ppoly_at`); the compiled evaluations
+    (``profiles.interpolant_kernels``) compile this same function."""
     res = 0.0
-    z = 1.0
-    for k in range(c.shape[0] - 1, -1, -1):
-        res += c[k, i] * z
-        z *= s
+    p = 1.0
+    for r in range(c.shape[0] - 1, -1, -1):
+        res += c[r, i] * p
+        p *= s
     return res
 
 
