@@ -58,8 +58,12 @@ def _default_section_grid(stage: Path) -> Path:
     """The default panel's planing depths along s, for the exact solve (slave parameter
     section_grid); the nodes are independent, so two worker processes share them."""
     from concurrent.futures import ProcessPoolExecutor
+    from turnout_contact import accel
     from turnout_contact.panel import cn60_18
     from turnout_contact.panel.section_grid import SHIPPED_NAME, SectionGrid
+    # numpy: the sections are bit-identical on both paths (tests/test_planing_kernels.py), and a
+    # cold numba JIT would compile in each worker for longer than the 0.5 s the grid takes
+    accel.disable()
     t0 = time.perf_counter()
     panel = cn60_18()
     with ProcessPoolExecutor(max_workers=2) as pool:
