@@ -136,13 +136,13 @@ def test_compiled_case_matches_numpy_dense(monkeypatch, kwargs):
 
 def test_ppoly_kernel_is_height_at(monkeypatch):
     monkeypatch.setattr(accel, "_enabled", True)
-    from turnout_contact.geometry._kernels import _ppoly
+    from turnout_contact.profiles.interpolant_kernels import ppoly_at_point
     model = ContactModel()
     rail = model.geometry.section(5.5).stock
     x, c = rail.pieces
     y0, y1 = rail.domain
     for y in np.concatenate([np.linspace(y0 - 1.0, y1 + 1.0, 777), rail.y[::5], [y0, y1]]):
-        a, b = _ppoly(x, c, float(y)), rail.height_at(float(y))
+        a, b = ppoly_at_point(x, c, float(y)), rail.height_at(float(y))
         assert a == b or (np.isnan(a) and np.isnan(b))
 
 

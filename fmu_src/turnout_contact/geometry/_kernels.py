@@ -27,7 +27,7 @@ import numpy as np
 
 from .. import accel
 from ..contact.local import LocalGeometry
-from ..profiles.interpolant_kernels import piece_value
+from ..profiles.interpolant_kernels import insertion_index, ppoly_at_point
 from .candidates import tangent_plane_angle
 from .equilibrium import COLLAPSED_BRACKET_RAD, MAX_ROLL_STEP_RAD, STEP_TOLERANCE_MM, Equilibrium, _refine_one
 from .rail_grid import ABSENT, ABSENT_LIMIT, RailCells, RailGridSpec
@@ -417,30 +417,6 @@ def basin_separation(basin) -> LocalGeometry | None:
 
 # ------------------------------------------------------------- candidates of a case
 @accel.kernel
-def _bisect(x, v, right):
-    """Insertion index of ``v`` in increasing ``x``: ``bisect_right`` (``searchsorted``
-    side 'right') when ``right``, else ``bisect_left``."""
-    a, b = 0, x.size
-    while a < b:
-        mid = (a + b) // 2
-        if (v < x[mid]) if right else not (x[mid] < v):
-            b = mid
-        else:
-            a = mid + 1
-    return a
-
-
-@accel.kernel
-def _ppoly(x, c, y):
-    """``profile.ppoly_at``: a non-extrapolating PPoly at one point (scipy's sum order)."""
-    n = x.size
-    if not (x[0] <= y and y <= x[n - 1]):   # also NaN
-        return np.nan
-    i = min(_bisect(x, y, True), n - 1) - 1
-    return piece_value(c, i, y - x[i])
-
-
-@accel.kernel
 def _gaps(cells, grid, Y, off, Z, drop, out):
     """``grid.interpolate(cells, Y - off) - (Z + drop)`` into ``out``."""
     base, rise, open_ends = cells
@@ -581,9 +557,9 @@ def _tangent_angle(slope, y_rail, Y, Z, k, probe):
     step = max(1, _round_half_even(probe / max(abs(Y[j + 1] - y_j), 1e-9)))
     jl, jr = max(j - step, 0), min(j + step, Y.size - 1)
     w_mid = math.atan2(-(Z[j + 1] - Z[j - 1]), Y[j + 1] - Y[j - 1])
-    d0 = _ppoly(sx, sc, y_rail - probe)
-    d1 = _ppoly(sx, sc, y_rail + probe)
-    d2 = _ppoly(sx, sc, y_rail)
+    d0 = ppoly_at_point(sx, sc, y_rail - probe)
+    d1 = ppoly_at_point(sx, sc, y_rail + probe)
+    d2 = ppoly_at_point(sx, sc, y_rail)
     if not (np.isfinite(d0) and np.isfinite(d1) and np.isfinite(d2)):
         return w_mid
     rl, rr, r_mid = math.atan(-d0), math.atan(-d1), math.atan(-d2)
@@ -623,14 +599,14 @@ def _rail_candidates(g, X, Y, Z, wheel, rail, offset, grid_y, lx, st, F, I, n):
         yt = _interp_index(Y, k, u)
         xt = _interp_index(X, k, u)
         y_rail = yt - offset
-        z_rail = _ppoly(pieces[0], pieces[1], y_rail)
+        z_rail = ppoly_at_point(pieces[0], pieces[1], y_rail)
         if not np.isfinite(z_rail):
             y_rail = min(max(y_rail, dom_lo), dom_hi)
-            z_rail = _ppoly(pieces[0], pieces[1], y_rail)
+            z_rail = ppoly_at_point(pieces[0], pieces[1], y_rail)
         gamma = _tangent_angle(slope, y_rail, Y, Z, k, probe)
         # the window [y_lo - 1, y_hi + 1] of the rail grid, as searchsorted left / right
-        wa = _bisect(grid_y, Y[lo] - offset - 1.0, False)
-        ra = _bisect(grid_y, Y[hi] - offset + 1.0, True)
+        wa = insertion_index(grid_y, Y[lo] - offset - 1.0, False)
+        ra = insertion_index(grid_y, Y[hi] - offset + 1.0, True)
         if n == F.shape[0]:
             F2 = np.empty((2 * n, F.shape[1]))
             I2 = np.empty((2 * n, I.shape[1]), dtype=np.int64)
@@ -642,7 +618,7 @@ def _rail_candidates(g, X, Y, Z, wheel, rail, offset, grid_y, lx, st, F, I, n):
         F[n, 2] = z_rail
         F[n, 3] = y_rail
         F[n, 4] = yw
-        F[n, 5] = w_r0 + _ppoly(w_pieces[0], w_pieces[1], yw)
+        F[n, 5] = w_r0 + ppoly_at_point(w_pieces[0], w_pieces[1], yw)
         F[n, 6] = gamma
         F[n, 7] = xt - (w_off + yw) * lx
         I[n, 0] = -1   # the caller's

@@ -4,7 +4,8 @@
   formulas of ``profile.py`` compiled as they stand, one piece at a time;
 * ``ppoly_values``: a non-extrapolating piecewise polynomial at many points, scipy's
   ``PPoly.__call__`` (the interval ``x[i] <= y < x[i + 1]``, the last one closed, NaN
-  outside; the sum in scipy's order, as ``profile.ppoly_at``).
+  outside; the sum in scipy's order, as ``profile.ppoly_at``); ``ppoly_at_point`` the same at
+  one point and ``insertion_index`` its interval search (the geometry kernels use both).
 
 Both give numpy's and scipy's numbers bit for bit (tests/test_profile_pchip.py): the same
 operations on the same numbers, only looped. Arguments are float64 arrays.
@@ -71,13 +72,30 @@ def ppoly_values(x, c, yq):
             if j <= n - 2 and x[j] <= v < x[j + 1]:
                 i = j
             else:
-                lo, hi = 0, n - 1             # x[lo] <= v, and v < x[hi] or hi the last
-                while hi - lo > 1:
-                    mid = (lo + hi) >> 1
-                    if x[mid] <= v:
-                        lo = mid
-                    else:
-                        hi = mid
-                i = lo
+                i = min(insertion_index(x, v, True), n - 1) - 1
         out[q] = piece_value(c, i, v - x[i])
     return out
+
+
+@accel.kernel
+def insertion_index(x, v, right):
+    """Insertion index of ``v`` in increasing ``x``: ``bisect_right`` (``searchsorted``
+    side 'right') when ``right``, else ``bisect_left``."""
+    a, b = 0, x.size
+    while a < b:
+        mid = (a + b) // 2
+        if (v < x[mid]) if right else not (x[mid] < v):
+            b = mid
+        else:
+            a = mid + 1
+    return a
+
+
+@accel.kernel
+def ppoly_at_point(x, c, y):
+    """``profile.ppoly_at``: a non-extrapolating PPoly at one point (scipy's interval and sum)."""
+    n = x.size
+    if not (x[0] <= y and y <= x[n - 1]):   # also NaN
+        return np.nan
+    i = min(insertion_index(x, y, True), n - 1) - 1
+    return piece_value(c, i, y - x[i])
