@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Build SwitchPanelContact.fmu (FMI 2.0 co-simulation) from fmu_src/.
 
-    python build_fmu.py [--out DIR] [--solver-src DIR] [--bundle-dependencies]
+    python build_fmu.py [--out DIR] [--solver-src DIR] [--bundle-dependencies] [--no-table]
 
 Steps: stage the solver package and requirements.txt as resources, run pythonfmu's
 FmuBuilder (the slave stays a pythonfmu Fmi2Slave), give the FMU the project's own
@@ -10,7 +10,10 @@ fails with the reason if there is none), complete modelDescription.xml (units, r
 InitialUnknowns, ...), add the byte code of the shipped Python files (fmu_support/byte_code.py:
 a first instance then does not compile them), then validate with fmpy. Where numba is
 installed, the solver's kernels are compiled ahead of time into the FMU (fmu_support/kernel_export.py,
-cached by their sources in $XDG_CACHE_HOME/turnout-contact/fmu-kernels); else the FMU runs numpy. Any validation finding fails the build
+cached by their sources in $XDG_CACHE_HOME/turnout-contact/fmu-kernels); else the FMU runs numpy.
+With them, the default panel's whole contact table is built for solver_mode 1 (fmu_support/table_export.py:
+about 35,000 nodes on all cores, cached in $XDG_CACHE_HOME/turnout-contact/fmu-tables; --no-table leaves
+it out, the FMU then fills its tables along the run). Any validation finding fails the build
 (exit status 1). --bundle-dependencies also puts the installed run-time packages into
 resources/ (fmu_support/dependency_bundle.py): the FMU then needs only a CPython of the
 build's minor version with its shared library.
@@ -34,7 +37,8 @@ RUNTIME_PACKAGES = ("numpy", "scipy")   # what the FMU imports from the environm
 
 sys.path.insert(0, str(FMU_SRC))
 from fmu_support import (byte_code, dependency_bundle, doc_page, fmu_archive, kernel_export,  # noqa: E402
-                         model_description, runtime_build)
+                         model_description, runtime_build, table_export)
+from turnout_contact.contact_table import SHIPPED_TABLE_NAME  # noqa: E402
 
 
 def _project_meta() -> dict:
@@ -43,15 +47,20 @@ def _project_meta() -> dict:
     return {"version": project["version"], "author": authors, "license": project["license"]["text"]}
 
 
-def _stage(stage: Path, solver_src: Path) -> list[Path]:
-    """Files FmuBuilder copies into resources/: the solver package and requirements.txt."""
+def _stage(stage: Path, solver_src: Path, with_table: bool = True) -> list[Path]:
+    """Files FmuBuilder copies into resources/: the solver package, requirements.txt, the
+    section grid and (``with_table``) the default panel's contact table."""
     pkg = stage / "turnout_contact"
     shutil.copytree(solver_src, pkg, ignore=shutil.ignore_patterns("__pycache__", "*.pyc", "*.egg-info"))
     req = stage / "requirements.txt"
     req.write_text("".join(f"{p}=={md.version(p)}\n" for p in RUNTIME_PACKAGES))
     grid = _default_section_grid(stage)
     print(f"compiled kernels: {kernel_export.ship(pkg, solver_src, grid)}")
-    return [pkg, req, grid]
+    if not with_table:
+        return [pkg, req, grid]
+    print(f"contact table: {table_export.ship(stage, solver_src)}", flush=True)
+    table = stage / SHIPPED_TABLE_NAME
+    return [pkg, req, grid] + ([table] if table.is_file() else [])
 
 
 def _default_section_grid(stage: Path) -> Path:
@@ -81,7 +90,7 @@ def _build_with_pythonfmu(out_dir: Path, project_files, doc_dir: Path) -> Path:
                                      canSerializeFMUstate=True))
 
 
-def build(out_dir: Path, solver_src: Path, bundle_dependencies: bool = False) -> Path:
+def build(out_dir: Path, solver_src: Path, bundle_dependencies: bool = False, with_table: bool = True) -> Path:
     import switch_panel_contact_fmu as slave
     model_id = slave.SwitchPanelContact.__name__
     meta = _project_meta()
@@ -99,7 +108,7 @@ def build(out_dir: Path, solver_src: Path, bundle_dependencies: bool = False) ->
 
         stage = work / "stage"
         stage.mkdir()
-        fmu = _build_with_pythonfmu(out_dir, _stage(stage, solver_src), doc_dir)
+        fmu = _build_with_pythonfmu(out_dir, _stage(stage, solver_src, with_table), doc_dir)
         try:
             runtime_build.install_runtime(fmu)
         except RuntimeError as e:
@@ -109,9 +118,11 @@ def build(out_dir: Path, solver_src: Path, bundle_dependencies: bool = False) ->
 
         with zipfile.ZipFile(fmu) as z:
             xml = z.read("modelDescription.xml")
+            # pythonfmu stores the project files as they are; the table (float arrays) deflates to 2/3
+            tables = {n: z.read(n) for n in z.namelist() if n == f"resources/{SHIPPED_TABLE_NAME}"}
         fmu_archive.rewrite(fmu, {"modelDescription.xml": model_description.postprocess(
             xml, slave.VARIABLES, {"version": meta["version"], "author": meta["author"], "license": meta["license"]}),
-            **byte_code.compiled_members(fmu)})   # before the dependency bundle, which brings its own
+            **byte_code.compiled_members(fmu), **tables})   # before the dependency bundle, which brings its own
         if bundle_dependencies:
             names, size = dependency_bundle.bundle(fmu, RUNTIME_PACKAGES)
             print(f"bundled {', '.join(names)} into {dependency_bundle.folder()}/ ({size / 1e6:.0f} MB unpacked): "
@@ -142,8 +153,11 @@ def main(argv=None):
     ap.add_argument("--bundle-dependencies", action="store_true",
                     help=f"ship {' and '.join(RUNTIME_PACKAGES)} (as installed here) inside the FMU, for this "
                          "Python minor version")
+    ap.add_argument("--no-table", action="store_true",
+                    help="leave out the default panel's contact table (solver_mode 1 then fills its tables along "
+                         "the run: slower first steps; a faster cold build)")
     args = ap.parse_args(argv)
-    build(args.out.resolve(), args.solver_src.resolve(), args.bundle_dependencies)
+    build(args.out.resolve(), args.solver_src.resolve(), args.bundle_dependencies, not args.no_table)
 
 
 if __name__ == "__main__":

@@ -74,7 +74,8 @@ VARIABLES: tuple[Var, ...] = (
         "0: exact solve every step; 1: precomputed tables, only the load sharing solved per step", min=0, max=1),
     Var("table_file", "String", _PAR, _FIX, "", None,
         "solver_mode 1: a contact table file built ahead (turnout-contact table; absolute, or relative to the "
-        "FMU resources); empty: tabulate at initialisation"),
+        "FMU resources); empty: the default panel's tables shipped in the FMU where the parameters are the "
+        "defaults they were built for (y -2 to 14 mm), else (and beyond them) tables filled along the run"),
     # outputs
     Var("contact_state", "Integer", _OUT, _DISC, 0, None,
         "0 no contact, 1 stock rail only, 2 both rails, 3 switch rail only", min=0, max=3),
@@ -366,7 +367,36 @@ class SwitchPanelContact(Fmi2Slave):
         if mode == 0:
             return _ExactSolver(model)
         from turnout_contact.contact_table import TableMode
+        shipped = None if self.table_file else self._shipped_table(model)
+        if shipped is not None:     # the lazy table for the steps it cannot serve (creep, y beyond it)
+            return TableMode(model, shipped, model.tabulated())
         return TableMode(model, self._table(model))
+
+    def _shipped_table(self, model):
+        """The default panel's whole table shipped in the FMU (build_fmu.py), if it was built for
+        this model; else None, logged with the parameters that differ (the lazy table serves)."""
+        from turnout_contact.contact_table import SHIPPED_TABLE_NAME, ContactTable
+        from turnout_contact.errors import TableFileError, TableMismatchError
+        path = os.path.join(self.resources, SHIPPED_TABLE_NAME) if self.resources else None
+        if not path or not os.path.isfile(path):
+            return None
+        try:
+            table = ContactTable.load(path, model=model, shared=True)
+        except TableMismatchError as e:
+            self._warn_once("shipped_table", "solver_mode = 1: the tables shipped in the FMU were built for the "
+                            f"default parameters, this model differs ({'; '.join(e.differences)}); its tables are "
+                            "filled along the run instead (slower first steps)", status=Fmi2Status.ok,
+                            category="logAll")
+            return None
+        except TableFileError as e:
+            self._warn_once("shipped_table", f"solver_mode = 1: the tables shipped in the FMU cannot be used ({e}); "
+                            "they are filled along the run instead")
+            return None
+        self._warn_once("shipped_table", f"solver_mode = 1: the tables shipped in the FMU ({table.s_grid.size} x "
+                        f"{table.y_grid.size} nodes, y {table.y_grid[0]:g} to {table.y_grid[-1]:g} mm); steps beyond "
+                        "them and with creep forces from tables filled along the run", status=Fmi2Status.ok,
+                        category="logAll")
+        return table
 
     def _table(self, model):
         """The contact table: from the table_file parameter (refused if it was built for another

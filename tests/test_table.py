@@ -156,8 +156,9 @@ def test_table_refuses_another_wheel_profile_and_names_both(tmp_path):
         ContactTable.load(path, model=ContactModel())
     assert "t.npz" in str(e.value) and "rebuild it with turnout-contact table" in str(e.value)
     back = ContactTable.load(path, model=ContactModel(wheel="s1002"))
+    # (a file's force laws are float32: tests/test_table_file.py)
     assert back.solve(5.8, 2.0, Q, None).switch_share == pytest.approx(table.solve(5.8, 2.0, Q, None).switch_share,
-                                                                        abs=1e-12)
+                                                                        abs=1e-7)
 
 
 def test_table_refuses_other_dimensions_panel_and_constants():
@@ -213,12 +214,14 @@ def test_table_files_of_an_older_format_or_no_table_are_table_file_errors(table,
 
 # -------------------------------------------------------------------- files and lazy tables
 def test_table_file_round_trips(model, table, tmp_path):
+    """Saved and loaded, the same table within the float32 of its force laws and patch logs
+    (tests/test_table_file.py holds the bounds)."""
+    from test_table_file import assert_same_within_file_precision
     path = table.save(tmp_path / "tab")
     back = ContactTable.load(path, model=model)
     assert np.array_equal(back.s_grid, table.s_grid) and np.array_equal(back.y_grid, table.y_grid)
     for s, y in ((5.63, 2.7), (5.8, 4.0)):
-        a, b = table.solve(s, y, Q, 7e4), back.solve(s, y, Q, 7e4)
-        assert a.switch_share == b.switch_share and a.to_dict() == b.to_dict()
+        assert_same_within_file_precision(back.solve(s, y, Q, 7e4), table.solve(s, y, Q, 7e4))
     assert back.meta["model"]["panel"] == "cn60_18"
 
 

@@ -55,6 +55,16 @@ used first out), so a long run stays within a fixed memory. A table knows the
 model it was built for (:func:`~turnout_contact.model_identity.model_identity`);
 :meth:`ContactTable.check_model` refuses another, and :meth:`ContactTable.load`
 calls it.
+
+A table file (``save``, format ``TABLE_FORMAT``) is an ``.npz`` of the node arrays
+(:class:`_Accumulator`): each node's candidates are a run of rows, each candidate's patch
+summary a run of columns of ``patch_log`` (ragged: no padding). Positions, gaps and node
+values are kept as float64; the force laws and patch logs as float32 (``FILE_DTYPES``: their
+rounding, 6e-8 of a value, is far below the table's accuracy; tests/test_table_file.py
+measures it). ``ContactTable.load`` keeps the arrays and decodes a node on first use into
+its node cache; ``shared=True`` (the FMU's shipped table, :data:`SHIPPED_TABLE_NAME`, written
+uncompressed) maps the file's large arrays into memory instead of reading them and keeps
+them per process (at most ``SHARED_FILES`` files), so that several instances share one copy.
 """
 from __future__ import annotations
 
@@ -62,6 +72,9 @@ import bisect
 import heapq
 import json
 import math
+import os
+import struct
+import zipfile
 from collections import OrderedDict
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -79,7 +92,7 @@ from .table_creep import CreepPatches, blended_rolling
 from .table_rails import RailTable, TableCell, interpolated_gap, rail_result, rail_row
 from .validation import check_real
 
-TABLE_FORMAT = "turnout-contact-table/5"   # 5: the opposite wheel's rolling radius per node
+TABLE_FORMAT = "turnout-contact-table/6"   # 6: ragged patch summaries, float32 laws and patch logs
 RAILS = ("stock", "switch")
 #: most nodes of a built table (a few kB each: 250,000 is near 1 GB; a whole panel at
 #: 0.05 m by 0.1 mm is about 62,000)
@@ -110,6 +123,22 @@ PATCH_JUMP = 0.05
 PATCH_JUMP_HALVINGS = 10
 #: ... and at most this many points per candidate
 PATCH_MAX_POINTS = 96
+#: how a table file stores its arrays where not float64 (positions, gaps, node values stay
+#: float64: they set the closures, where 1e-7 mm would be a visible force). A force law's
+#: F^(2/3) and a patch summary's logs rounded to float32 are off by at most 6e-8 of their value:
+#: forces by 1e-7 of themselves, pressure and area by 6e-7 of theirs, against a table accuracy
+#: of 1 % of the load and 5 %
+FILE_DTYPES = {"cand_force23": np.float32, "patch_log": np.float32}
+#: table files kept per process by ``ContactTable.load(shared=True)`` (each maps its arrays)
+SHARED_FILES = 2
+#: arrays at least this large (bytes) are mapped, not read, from a shared table file stored uncompressed
+_MAP_BYTES = 1 << 20
+#: the default panel's table as build_fmu.py ships it in the FMU's resources (uncompressed)
+SHIPPED_TABLE_NAME = "cn60_18_contact_table.npz"
+#: ... over the lateral displacements (mm) of a wheelset running through the panel (the
+#: lazy table, -12 to 16 mm, serves the others); s over the whole panel, both at the lazy
+#: table's nodes
+SHIPPED_Y_RANGE_MM = (-2.0, 14.0)
 #: per-candidate values kept (rail as 0 stock / 1 switch)
 CANDIDATE_FIELDS = ("rail", "gap_mm", "contact_angle_rad", "y_rail_mm", "z_rail_mm", "y_wheel_mm",
                     "rolling_radius_mm", "x_offset_mm")
@@ -249,7 +278,8 @@ class ContactTable:
         self._nodes: OrderedDict = OrderedDict()
         self._cells: OrderedDict = OrderedDict()     # corner keys -> TableCell, the last few used
         self._computed = 0
-        self._law_approach = None if arrays is None else np.asarray(arrays["law_approach"], dtype=float)
+        # (a copy: the kernels take the laws' arrays writeable, a mapped file's are not)
+        self._law_approach = None if arrays is None else np.array(arrays["law_approach"], dtype=float)
 
     @property
     def is_lazy(self) -> bool:
@@ -283,16 +313,17 @@ class ContactTable:
     def build(cls, model, s_grid, y_grid, progress=None) -> "ContactTable":
         """Tabulate ``model`` over the grid (m, mm). Nodes without equilibrium are flagged."""
         s_grid, y_grid = _grids(s_grid, y_grid)
+        return cls.from_rows(model, s_grid, y_grid, [node_rows(model, s_grid, y_grid, progress)])
+
+    @classmethod
+    def from_rows(cls, model, s_grid, y_grid, blocks) -> "ContactTable":
+        """The table of ``model`` over the grid from its :func:`node_rows` blocks, in the order
+        of ``s_grid`` (a build split over worker processes: build_fmu.py)."""
+        s_grid, y_grid = _grids(s_grid, y_grid)
         if s_grid.size * y_grid.size > MAX_TABLE_NODES:
             raise InputError("grid", f"{s_grid.size} x {y_grid.size}", f"{s_grid.size * y_grid.size} nodes, more "
                              f"than {MAX_TABLE_NODES} (a coarser s or y step, or a smaller range)")
-        acc = _Accumulator()
-        S, Y = np.meshgrid(s_grid, y_grid, indexing="ij")
-        for rc in _rigid_all(model, S.ravel(), Y.ravel()):
-            acc.add(_node_of(model, rc))
-            if progress is not None:
-                progress(1)
-        return cls(s_grid, y_grid, acc.arrays(s_grid.size, y_grid.size), _meta(model))
+        return cls(s_grid, y_grid, _Accumulator.joined(list(blocks), s_grid.size, y_grid.size), _meta(model))
 
     @classmethod
     def lazy(cls, model, s_grid, y_grid, node_cache_size: int = NODE_CACHE_SIZE) -> "ContactTable":
@@ -316,20 +347,29 @@ class ContactTable:
         return ContactTable(self.s_grid, self.y_grid, acc.arrays(self.s_grid.size, self.y_grid.size), self.meta)
 
     # -------------------------------------------------------------- file
-    def save(self, path) -> Path:
-        """Write the table as a compressed ``.npz`` (numpy adds the suffix if missing).
+    def save(self, path, compressed: bool = True) -> Path:
+        """Write the table as an ``.npz`` (numpy adds the suffix if missing), compressed or
+        not (the FMU's shipped table: the FMU archive compresses it, and uncompressed its arrays
+        can be mapped, ``load(shared=True)``). Arrays of FILE_DTYPES are stored so.
 
         A lazy table is completed first."""
         dense = self.completed()
         path = Path(path)
-        np.savez_compressed(path, s_grid=self.s_grid, y_grid=self.y_grid, patch_approach=PATCH_APPROACH_MM,
-                            meta=np.array(json.dumps(self.meta)), **dense.arrays)
+        arrays = {k: np.asarray(v, dtype=FILE_DTYPES.get(k, v.dtype)) for k, v in dense.arrays.items()}
+        (np.savez_compressed if compressed else np.savez)(
+            path, s_grid=self.s_grid, y_grid=self.y_grid, patch_approach=PATCH_APPROACH_MM,
+            meta=np.array(json.dumps(self.meta)), **arrays)
         return path if path.suffix == ".npz" else path.with_name(path.name + ".npz")
 
     @classmethod
-    def load(cls, path, *, model, node_cache_size: int = NODE_CACHE_SIZE) -> "ContactTable":
+    def load(cls, path, *, model, node_cache_size: int = NODE_CACHE_SIZE, shared: bool = False) -> "ContactTable":
         """Read a table file and check it against ``model`` (:meth:`check_model`): a table is
         only ever used with the model it was built for.
+
+        ``shared``: for a file that does not change while in use (the FMU's shipped table):
+        its large arrays mapped into memory where stored uncompressed, and kept for the
+        process (the last SHARED_FILES files), so that tables loaded from it share one copy;
+        each table keeps its own node cache.
 
         Raises :class:`TableFileError` for a file that is not a table of this version and
         :class:`TableMismatchError` for a table of another model."""
@@ -337,25 +377,13 @@ class ContactTable:
             raise InputError("model", model, "a contact table is loaded for the ContactModel it will be used with")
         path = Path(path)
         try:
-            with np.load(path, allow_pickle=False) as f:
-                if "meta" not in f.files:
-                    raise TableFileError(path, "not a contact table (no table metadata); "
-                                               "build one with turnout-contact table")
-                meta = json.loads(str(f["meta"]))
-                fmt = meta.get("format")
-                if fmt != TABLE_FORMAT:
-                    raise TableFileError(path, f"a contact table of format {fmt!r}, not {TABLE_FORMAT!r}: it was "
-                                               "written by an older version and does not record the model it was "
-                                               "built for; rebuild it with turnout-contact table")
-                if not np.allclose(f["patch_approach"], PATCH_APPROACH_MM):
-                    raise TableFileError(path, "table written with another approach grid; "
-                                               "rebuild it with turnout-contact table")
-                arrays = {k: f[k] for k in _Accumulator.KEYS}
-                table = cls(f["s_grid"], f["y_grid"], arrays, meta, node_cache_size=node_cache_size, path=path)
+            f = _shared_file(path) if shared else _read_file(path)
         except TableFileError:
             raise
-        except (OSError, ValueError, KeyError, EOFError) as exc:
+        except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile) as exc:
             raise TableFileError(path, f"cannot read the contact table: {exc}") from None
+        table = cls(f["s_grid"], f["y_grid"], {k: f[k] for k in _Accumulator.KEYS}, f["meta"],
+                    node_cache_size=node_cache_size, path=path)
         table.check_model(model)
         return table
 
@@ -541,6 +569,90 @@ def _meta(model) -> dict:
     return {"format": TABLE_FORMAT, "model": model.describe(), "built_for": model_identity(model)}
 
 
+def shipped_grids(model) -> tuple[np.ndarray, np.ndarray]:
+    """The grid of the table build_fmu.py ships for ``model`` (m, mm): the nodes of its lazy
+    table (:meth:`ContactModel.tabulated`, the paper's cell) within SHIPPED_Y_RANGE_MM."""
+    lazy = model.tabulated()
+    lo, hi = SHIPPED_Y_RANGE_MM
+    y = lazy.y_grid
+    return lazy.s_grid, y[(y >= lo - 1e-9) & (y <= hi + 1e-9)]
+
+
+def node_rows(model, s_values, y_grid, progress=None) -> dict:
+    """The node arrays (:class:`_Accumulator`, float64) of ``model`` at the rows ``s_values``
+    of a grid with columns ``y_grid``: a part of a table, joined by ContactTable.from_rows."""
+    acc = _Accumulator()
+    S, Y = np.meshgrid(np.asarray(s_values, dtype=float), np.asarray(y_grid, dtype=float), indexing="ij")
+    for rc in _rigid_all(model, S.ravel(), Y.ravel()):
+        acc.add(_node_of(model, rc))
+        if progress is not None:
+            progress(1)
+    return acc.arrays(S.shape[0], S.shape[1])
+
+
+def _read_file(path: Path, mapped: bool = False) -> dict:
+    """A table file's arrays (``meta`` decoded), its format checked; ``mapped``: arrays of
+    at least _MAP_BYTES stored uncompressed are memory-mapped (read-only), not read."""
+    with np.load(path, allow_pickle=False) as f:
+        if "meta" not in f.files:
+            raise TableFileError(path, "not a contact table (no table metadata); build one with turnout-contact table")
+        meta = json.loads(str(f["meta"]))
+        fmt = meta.get("format")
+        if fmt != TABLE_FORMAT:
+            raise TableFileError(path, f"a contact table of format {fmt!r}, not {TABLE_FORMAT!r}: it was "
+                                       "written by an older version; rebuild it with turnout-contact table")
+        if not np.allclose(f["patch_approach"], PATCH_APPROACH_MM):
+            raise TableFileError(path, "table written with another approach grid; "
+                                       "rebuild it with turnout-contact table")
+        maps = _stored_members(path) if mapped else {}
+        out = {k: maps[k] if k in maps else f[k] for k in ("s_grid", "y_grid", *_Accumulator.KEYS)}
+    out["meta"] = meta
+    return out
+
+
+def _stored_members(path: Path) -> dict:
+    """The ``.npy`` members of the ``.npz`` at ``path`` stored uncompressed and at least
+    _MAP_BYTES large, as read-only memory maps of the file (numpy maps a ``.npy`` file, not
+    an ``.npz`` member: the member's array data is found past its zip and npy headers)."""
+    out = {}
+    with zipfile.ZipFile(path) as z, open(path, "rb") as fp:
+        for info in z.infolist():
+            if info.compress_type != zipfile.ZIP_STORED or info.file_size < _MAP_BYTES:
+                continue
+            fp.seek(info.header_offset)
+            head = fp.read(30)      # the zip local file header: name and extra field lengths at its end
+            if head[:4] != b"PK\x03\x04":
+                raise ValueError(f"member {info.filename}: no zip local header")
+            name_len, extra_len = struct.unpack("<HH", head[26:30])
+            fp.seek(info.header_offset + 30 + name_len + extra_len)
+            version = np.lib.format.read_magic(fp)
+            read_header = (np.lib.format.read_array_header_1_0 if version == (1, 0)
+                           else np.lib.format.read_array_header_2_0)
+            shape, fortran, dtype = read_header(fp)
+            if dtype.hasobject:
+                raise ValueError(f"member {info.filename}: object arrays are not table arrays")
+            out[info.filename.removesuffix(".npy")] = np.memmap(path, dtype=dtype, mode="r", offset=fp.tell(),
+                                                                shape=shape, order="F" if fortran else "C")
+    return out
+
+
+#: ContactTable.load(shared=True)'s files: (path, size, mtime) -> their arrays
+_SHARED: OrderedDict = OrderedDict()
+
+
+def _shared_file(path: Path) -> dict:
+    st = os.stat(path)
+    key = (os.path.realpath(path), st.st_size, st.st_mtime_ns)
+    f = _SHARED.get(key)
+    if f is None:
+        f = _SHARED[key] = _read_file(path, mapped=True)
+        if len(_SHARED) > SHARED_FILES:
+            _SHARED.popitem(last=False)
+    else:
+        _SHARED.move_to_end(key)
+    return f
+
+
 def _node_of(model, rc: RigidContact | None) -> _Node:
     """A node from its rigid contact (None: no equilibrium there): every panel-side
     candidate's law (built now) and its patch summaries (tabulated on first use, over the
@@ -650,13 +762,16 @@ def _with_rail_gaps(laws, values) -> _Node:
 
 class _Accumulator:
     """A dense table's node arrays, filled node by node (row-major over s, then y):
-    each node's candidates are rows ``node_start[n]:node_start[n + 1]`` of the candidate arrays."""
+    each node's candidates are rows ``node_start[n]:node_start[n + 1]`` of the candidate
+    arrays, candidate c's patch summary the columns ``patch_start[c]:patch_start[c + 1]`` of
+    ``patch_log`` (rows: log approach, log max pressure, log area)."""
 
-    KEYS = ("ok", "node_values", "node_start", "cand_values", "cand_force23", "cand_patch", "law_approach")
+    KEYS = ("ok", "node_values", "node_start", "cand_values", "cand_force23", "patch_start", "patch_log",
+            "law_approach")
 
     def __init__(self):
         self.ok, self.node_values, self.start = [], [], [0]
-        self.cand_values, self.cand_f23, self.cand_patch = [], [], []
+        self.cand_values, self.cand_f23, self.cand_patch, self.patch_start = [], [], [], [0]
         self.law_approach = None
 
     def add(self, node: _Node) -> None:
@@ -670,9 +785,9 @@ class _Accumulator:
             elif not np.array_equal(lw.approach_mm, self.law_approach):
                 raise ValueError("candidate force laws tabulated on different approach grids")
             self.cand_f23.append(np.asarray(lw.force23, dtype=float))
-            patch = np.full((3, PATCH_MAX_POINTS), np.nan)
-            patch[:, :len(lw.log_patch[0])] = lw.log_patch
+            patch = np.asarray(lw.log_patch, dtype=float)
             self.cand_patch.append(patch)
+            self.patch_start.append(self.patch_start[-1] + patch.shape[1])
         self.start.append(len(self.cand_values))
 
     def arrays(self, ns: int, ny: int) -> dict:
@@ -683,23 +798,44 @@ class _Accumulator:
                     node_start=np.array(self.start, dtype=np.int64),
                     cand_values=np.array(self.cand_values, dtype=float).reshape(-1, nf),
                     cand_force23=np.array(self.cand_f23, dtype=float).reshape(-1, la.size),
-                    cand_patch=np.array(self.cand_patch, dtype=float).reshape(-1, 3, PATCH_MAX_POINTS),
+                    patch_start=np.array(self.patch_start, dtype=np.int64),
+                    patch_log=(np.concatenate(self.cand_patch, axis=1) if self.cand_patch else np.zeros((3, 0))),
                     law_approach=la)
+
+    @staticmethod
+    def joined(blocks: list[dict], ns: int, ny: int) -> dict:
+        """The arrays of consecutive row blocks (``arrays`` of each) as one table's."""
+        if len(blocks) == 1:
+            return blocks[0]
+        approaches = [b["law_approach"] for b in blocks if b["law_approach"].size]
+        la = approaches[0] if approaches else np.zeros(0)
+        if any(not np.array_equal(a, la) for a in approaches):
+            raise ValueError("candidate force laws tabulated on different approach grids")
+        offsets = lambda key: np.cumsum([0] + [b[key][-1] for b in blocks[:-1]])   # noqa: E731
+        nodes, patches = offsets("node_start"), offsets("patch_start")
+        cat = lambda key, axis=0: np.concatenate([b[key] for b in blocks], axis=axis)   # noqa: E731
+        return dict(ok=cat("ok").reshape(ns, ny), node_values=cat("node_values").reshape(ns, ny, len(NODE_FIELDS)),
+                    node_start=np.concatenate([[0]] + [b["node_start"][1:] + o for b, o in zip(blocks, nodes)]),
+                    cand_values=cat("cand_values"), cand_force23=cat("cand_force23").reshape(-1, la.size),
+                    patch_start=np.concatenate([[0]] + [b["patch_start"][1:] + o for b, o in zip(blocks, patches)]),
+                    patch_log=cat("patch_log", axis=1), law_approach=la)
 
 
 def _decode(arrays: dict, n: int, law_approach: np.ndarray) -> _Node:
-    """Node number n (row-major) of a dense table's arrays."""
+    """Node number n (row-major) of a dense table's arrays (as float64, in new arrays)."""
     ns, ny = arrays["ok"].shape
     if not arrays["ok"][n // ny, n % ny]:
         return _Node(ok=False)
-    lo, hi = int(arrays["node_start"][n]), int(arrays["node_start"][n + 1])
+    lo, hi = (int(k) for k in arrays["node_start"][n:n + 2])
+    values = arrays["cand_values"][lo:hi].tolist()
+    force23 = np.array(arrays["cand_force23"][lo:hi], dtype=float)
+    starts = arrays["patch_start"][lo:hi + 1].tolist()
+    patch = arrays["patch_log"][:, starts[0]:starts[-1]].tolist()
     laws = []
-    for row in range(lo, hi):
-        v = arrays["cand_values"][row].tolist()
-        cand = TableCandidate(RAILS[int(v[0])], *v[1:])
-        p = arrays["cand_patch"][row]
-        p = p[:, ~np.isnan(p[0])]
-        laws.append(TabulatedLaw(cand, law_approach, arrays["cand_force23"][row], tuple(p.tolist())))
+    for k, v in enumerate(values):
+        a, b = starts[k] - starts[0], starts[k + 1] - starts[0]
+        laws.append(TabulatedLaw(TableCandidate(RAILS[int(v[0])], *v[1:]), law_approach, force23[k],
+                                 (patch[0][a:b], patch[1][a:b], patch[2][a:b])))
     return _with_rail_gaps(laws, arrays["node_values"][n // ny, n % ny].tolist())
 
 
@@ -779,14 +915,15 @@ TABLE_NORMAL_MODEL = "analyn"
 
 
 class TableMode:
-    """The table mode's rule (the FMU's solver_mode 1): a step inside the table's grid, at
-    zero yaw and, with rolling, of a table that has patches (a lazy one), comes from the
-    table; any other step from the model's exact
-    solve. ``solve`` returns the Solution and why the exact solve was used (one of
-    ``TABLE_FALLBACKS``), or None when the table gave it."""
+    """The table mode's rule (the FMU's solver_mode 1): a step at zero yaw comes from the
+    first of the ``tables`` (in the order given: the FMU's shipped table, then its lazy one)
+    whose grid holds it and, with rolling, that has patches (a lazy one); any other step
+    from the model's exact solve. ``solve`` returns the Solution and why the exact solve was
+    used (one of ``TABLE_FALLBACKS``), or None when a table gave it."""
 
-    def __init__(self, model, table: ContactTable):
+    def __init__(self, model, table: ContactTable, *more: ContactTable):
         self.model, self.table = model, table
+        self.tables = (table, *more)
         self._K = model.foundation.point_stiffness_N_per_mm
 
     def solve(self, s_m: float, y_mm: float, load_N: float, yaw_mrad: float = 0.0,
@@ -794,17 +931,19 @@ class TableMode:
         keywords = dict(rolling)
         friction = keywords.pop("friction", None)
         motion = motion_of(**keywords)
-        if motion is not None and not self.table.has_patches:
+        if yaw_mrad == 0.0:
+            for table in self.tables:
+                if table.covers(s_m, y_mm) and (motion is None or table.has_patches):
+                    # the exact solve warns before the tip / past the panel end itself; the table does not
+                    self.model.note_range(s_m)
+                    K = self._K if relative_motion else None
+                    return table.solve(s_m, y_mm, load_N, K, motion=motion, friction=friction,
+                                       opposite_wheel=opposite_wheel), None
+        if motion is not None and not any(t.has_patches for t in self.tables):
             why = "rolling"     # a table file holds no contact patches for the creep forces
         elif yaw_mrad != 0.0:
             why = "yaw"
-        elif not self.table.covers(s_m, y_mm):
-            why = "outside"
         else:
-            # the exact solve warns before the tip / past the panel end itself; the table does not
-            self.model.note_range(s_m)
-            K = self._K if relative_motion else None
-            return self.table.solve(s_m, y_mm, load_N, K, motion=motion, friction=friction,
-                                    opposite_wheel=opposite_wheel), None
+            why = "outside"
         return self.model.solve(s_m=s_m, y_mm=y_mm, load_N=load_N, yaw_mrad=yaw_mrad, relative_motion=relative_motion,
                                 opposite_wheel=opposite_wheel, **rolling), why
