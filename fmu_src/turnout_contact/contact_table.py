@@ -43,7 +43,14 @@ Accuracy (tested in tests/test_table.py, loads 30 to 130 kN, both modes):
 * over the whole panel, tip to end, loads 20 to 250 kN (tests/test_table_rails.py): the same
   share, vertical force and state bounds; normal and lateral forces within 1 % of the load
   on the tread, within 3 % on a flange contact (contact angle above 0.6 rad, where it
-  changes fastest with y; 2.3 % the largest measured).
+  changes fastest with y; 2.3 % the largest measured) - but in the cells across which the
+  contact jumps: where the flange climbs the switch rail (y about 9.2 to 10 mm) the contact
+  angle goes from 0.6 to 1.1-1.3 rad, or a second flange contact appears, inside one cell,
+  and the normal and lateral forces (the vertical one over the cosine of that angle) are
+  blended across the jump: off by up to 1.3 times the load there, the share by up to 0.034
+  near the tip (s 0.3 m), at 2 % of 300 off-node points of the shipped table
+  (tests/test_fmu_table.py); there the table's share and forces stay within the range of
+  the exact solutions at the cell's corners.
 * no yaw: the FMU solves a step with yaw exactly.
 * creep forces (a lazy table only: its candidates keep their ANALYN laws and draw patch
   strips at fixed approaches; a table file holds none, its creep steps are the exact
