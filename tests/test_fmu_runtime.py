@@ -121,8 +121,9 @@ def test_a_source_edited_in_the_extraction_runs_not_its_shipped_byte_code(fmu, t
 
 
 def _build_from(solver_src: Path, out: Path) -> subprocess.CompletedProcess:
+    # (no contact table: edited sources would build one of their own, 40-60 s)
     return subprocess.run([PY, str(REPO / "build_fmu.py"), "--out", str(out), "--solver-src",
-                           str(solver_src)], capture_output=True, text=True, timeout=300)
+                           str(solver_src), "--no-table"], capture_output=True, text=True, timeout=300)
 
 
 # ------------------------------------------------------------------ normal exit, every host

@@ -31,6 +31,8 @@ from pathlib import Path
 _NOT_IN_TABLES = ("cli", "figures", "studies", "sweep")
 #: rows of s per task of a worker (a row is 161 nodes, about 0.25 s)
 _ROWS_PER_TASK = 2
+#: tables the cache keeps (about 50 MB each), the most recently used: a new one evicts the oldest
+CACHE_KEEP = 3
 
 
 def ship(stage: Path, solver_src: Path) -> str:
@@ -43,6 +45,7 @@ def ship(stage: Path, solver_src: Path) -> str:
     cached = cache_dir().parent / "fmu-tables" / f"{cache_key(solver_src)}.npz"
     if cached.is_file():
         shutil.copy2(cached, out)
+        os.utime(cached)            # recently used (the cache keeps the last CACHE_KEEP)
         return f"{out.name} ({out.stat().st_size / 1e6:.0f} MB) from the cache ({cached})"
     try:
         cached.parent.mkdir(parents=True, exist_ok=True)
@@ -66,11 +69,19 @@ def ship(stage: Path, solver_src: Path) -> str:
             except OSError:
                 pass
             built, note = cached, f", cached in {cached}"
+            _prune(cached.parent)
         shutil.copy2(built, out)
         return (f"{out.name} ({out.stat().st_size / 1e6:.0f} MB) built in {time.perf_counter() - t0:.0f} s "
                 f"({report['nodes']} nodes, {report['workers']} workers){note}")
     finally:
         shutil.rmtree(work, ignore_errors=True)
+
+
+def _prune(folder: Path) -> None:
+    """Keep the CACHE_KEEP most recently used tables of the cache."""
+    tables = sorted(folder.glob("*.npz"), key=lambda f: f.stat().st_mtime, reverse=True)
+    for f in tables[CACHE_KEEP:]:
+        f.unlink(missing_ok=True)
 
 
 def cache_key(solver_src: Path) -> str:
