@@ -394,7 +394,7 @@ class SwitchPanelContact(Fmi2Slave):
             return None
         self._warn_once("shipped_table", f"solver_mode = 1: the tables shipped in the FMU ({table.s_grid.size} x "
                         f"{table.y_grid.size} nodes, y {table.y_grid[0]:g} to {table.y_grid[-1]:g} mm); steps beyond "
-                        "them and with creep forces from tables filled along the run", status=Fmi2Status.ok,
+                        "them or with forward_speed > 0 from tables filled along the run", status=Fmi2Status.ok,
                         category="logAll")
         return table
 
