@@ -5,7 +5,7 @@ FMU's solver_mode 1 then builds no node along a run), built once and cached.
 
 ``PACKAGE_ROOT`` holds the staged ``turnout_contact`` package with its ahead-of-time kernels
 (kernel_export.py): the build runs them, so no worker pays numba's JIT (the numpy kernels
-would take most of an hour for the 35,000 nodes). The grid, the file name and its format are
+would take 10.6 ms a node, 6 minutes of CPU for the 35,581 nodes). The grid, the file name and its format are
 contact_table's (``shipped_grids``, ``SHIPPED_TABLE_NAME``); the nodes are independent, so
 the rows of ``s`` are shared among worker processes (forked from the build process, with the
 model and its compiled kernels loaded).
