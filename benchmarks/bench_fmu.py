@@ -4,7 +4,7 @@ as ratios to a trivial pythonfmu FMU stepped the same way.
 
     python benchmarks/bench_fmu.py [--fmu SwitchPanelContact.fmu] [--steps 300] [--table-file T.npz]
                                    [--trajectory sweep|run2.5|run20|all] [--compare OTHER.fmu]
-                                   [--lockstep] [--init-rounds N]
+                                   [--lockstep] [--init-rounds N] [--calls N]
 
 Trajectories: ``sweep`` s 5.2 -> 6.4 m with y 0 -> 12 mm over the steps; ``run2.5`` and
 ``run20`` a wheelset running along the panel (issue 13), ``section_position`` advancing
@@ -17,6 +17,11 @@ machine runs one after the other still see different loads; ``--lockstep`` measu
 the exact step, with the two FMUs and the trivial one each in its own host process, stepped
 in turn 10 steps at a time, so that all three see the same load. ``--init-rounds N`` measures
 only instantiate+init and the first step, N fresh processes per FMU and mode in a rotated order.
+``--calls N`` times each call of a table-mode step (setReal, doStep, getReal, getInteger) on its
+own, N fresh processes per FMU, beside the trivial FMU.
+
+The trivial FMU (pythonfmu's own runtime, a do_step that returns at once) has the interface of
+the FMU measured: as many Real inputs, Real outputs and Integer outputs, all set and got each step.
 
 Every measurement runs in a fresh process (pythonfmu caches modules by name; the first
 instance in a process pays the imports, as a host would).
@@ -34,20 +39,24 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-N_IN, N_OUT = 4, 26   # the real FMU's Real inputs and outputs; the trivial one mirrors them
-
-TRIVIAL = textwrap.dedent(f'''
-    from pythonfmu import Fmi2Causality, Fmi2Slave, Real
+#: the trivial FMU mirrors the interface of the FMU measured: as many Real inputs, Real outputs
+#: and Integer outputs (read from its modelDescription.xml), so that it is stepped the same way
+TRIVIAL = textwrap.dedent('''
+    from pythonfmu import Fmi2Causality, Fmi2Slave, Fmi2Variability, Integer, Real
 
     class TrivialBenchSlave(Fmi2Slave):
         def __init__(self, **kwargs):
             super().__init__(**kwargs)
-            for i in range({N_IN}):
+            for i in range({n_in}):
                 setattr(self, f"u{{i}}", 0.0)
                 self.register_variable(Real(f"u{{i}}", causality=Fmi2Causality.input))
-            for i in range({N_OUT}):
+            for i in range({n_out}):
                 setattr(self, f"y{{i}}", 0.0)
                 self.register_variable(Real(f"y{{i}}", causality=Fmi2Causality.output))
+            for i in range({n_int}):
+                setattr(self, f"k{{i}}", 0)
+                self.register_variable(Integer(f"k{{i}}", causality=Fmi2Causality.output,
+                                               variability=Fmi2Variability.discrete))
 
         def do_step(self, current_time, step_size):
             return True
@@ -64,6 +73,11 @@ def inputs(trajectory: str, k: int, steps: int) -> list[float]:
         return [0.012 * f, 5.2 + 1.2 * f, 80e3, 0.0]
     start, ds = {"run2.5": (5.0, 2.5e-3), "run20": (0.3, 20e-3)}[trajectory]
     return [0.002 + 0.004 * f, start + ds * k, 80e3, 0.0]
+
+
+def padded(u: list[float], n: int) -> list[float]:
+    """The first ``n`` Real inputs: the trajectory's, then zeros (our FMU's rolling inputs: a static solve)."""
+    return (u + [0.0] * n)[:n]
 
 
 def _extracted(fmu: str):
@@ -133,7 +147,7 @@ def child(fmu: str, mode: int | None, steps: int, table_file: str | None = None,
             medians.append(statistics.median(times))
             first_pass_times, times = times, []
         k %= steps
-        u = inputs(trajectory, k, steps)[:len(vin)]   # distinct inputs every step (no cache hits)
+        u = padded(inputs(trajectory, k, steps), len(vin))   # distinct inputs every step (no cache hits)
         times.append(_timed_step(fmu_, vin, vout, vint, u, k, h))
         if library is not None and len(medians) == 0:
             t2 = time.perf_counter()
@@ -149,6 +163,78 @@ def child(fmu: str, mode: int | None, steps: int, table_file: str | None = None,
             "first_step_s": first_pass[0], "max_after_first_s": max(first_pass[1:]),
             "table_fallback": fallback,
             "library_step_median_s": statistics.median(lib_times) if lib_times else None}
+
+
+CALLS = ("setReal", "doStep", "getReal", "getInteger")
+
+
+def calls_child(fmu: str, mode: int | None, steps: int, trajectory: str) -> dict:
+    """Each call of a host step timed on its own (this fresh process): the medians over the
+    second pass of ``trajectory`` (a lazy table has built its nodes in the first)."""
+    from fmpy.fmi2 import FMU2Slave
+    unz, md, vin, vout, vint, by_name = _extracted(fmu)
+    f = FMU2Slave(guid=md.guid, unzipDirectory=unz, modelIdentifier=md.coSimulation.modelIdentifier,
+                  instanceName="calls")
+    f.instantiate()
+    f.setupExperiment(startTime=0.0)
+    f.enterInitializationMode()
+    if mode is not None:
+        f.setInteger([by_name["solver_mode"]], [mode])
+    f.exitInitializationMode()
+    h = 1.0 / steps
+    clock = time.perf_counter
+    for _ in range(2):
+        times = {c: [] for c in CALLS}
+        for k in range(steps):
+            u = padded(inputs(trajectory, k, steps), len(vin))
+            t0 = clock()
+            f.setReal(vin, u)
+            t1 = clock()
+            f.doStep(currentCommunicationPoint=k * h, communicationStepSize=h)
+            t2 = clock()
+            f.getReal(vout)
+            t3 = clock()
+            f.getInteger(vint)
+            t4 = clock()
+            for c, t in zip(CALLS, (t1 - t0, t2 - t1, t3 - t2, t4 - t3)):
+                times[c].append(t)
+    f.terminate()
+    f.freeInstance()
+    return {c: statistics.median(t) for c, t in times.items()}
+
+
+def _calls(fmu: Path | None, other: Path | None, steps: int, rounds: int, trajectory: str) -> None:
+    """``--calls``: per call of a table-mode step, this FMU (and ``other``) beside the trivial FMU
+    of the same interface, ``rounds`` fresh processes each in a rotated order; medians."""
+    with tempfile.TemporaryDirectory(prefix="bench_fmu_") as tmp:
+        fmu = fmu or _build_ours(Path(tmp))
+        cases = {"trivial": (_build_trivial(Path(tmp), fmu), None), "this": (fmu, 1)}
+        if other:
+            cases["other"] = (other, 1)
+        names = list(cases)
+        got = {n: [] for n in names}
+        for r in range(rounds):
+            for n in names[r % len(names):] + names[:r % len(names)]:
+                path, mode = cases[n]
+                got[n].append(_measure(path, mode, steps, trajectory=trajectory, calls=True))
+    med = {n: {c: statistics.median(x[c] for x in v) for c in CALLS} for n, v in got.items()}
+    for n in med:
+        med[n]["step"] = sum(med[n][c] for c in CALLS)
+    n_in, n_out, n_int = interface(fmu)
+    print(f"per call, table mode (solver_mode 1), trajectory {trajectory}: medians of {steps} steps (2nd pass), "
+          f"{rounds} fresh processes each, rotated order")
+    print(f"setReal({n_in}), getReal({n_out}), getInteger({n_int}); the trivial FMU (pythonfmu's runtime) has "
+          f"the same interface; this = {fmu}" + (f", other = {other}" if other else ""))
+    head = f"{'call':12s}{'trivial':>10s}" + "".join(f"{n:>10s}{'x triv':>8s}" for n in names[1:])
+    print(head + (f"{'this/other':>12s}" if other else ""))
+    for c in CALLS + ("step",):
+        tr = med["trivial"][c]
+        row = f"{c:12s}{tr * 1e6:8.1f}us"
+        for n in names[1:]:
+            row += f"{med[n][c] * 1e6:8.1f}us{med[n][c] / tr:8.2f}"
+        if other:
+            row += f"{med['this'][c] / med['other'][c]:12.2f}"
+        print(row)
 
 
 #: the scipy submodules the solver imports (scipy.interpolate alone brings scipy.optimize along)
@@ -174,8 +260,10 @@ def _measure_scipy() -> dict:
 
 
 def _measure(fmu: Path, mode: int | None, steps: int, table_file: Path | None = None,
-             trajectory: str = "sweep") -> dict:
+             trajectory: str = "sweep", calls: bool = False) -> dict:
     cmd = [sys.executable, __file__, "--child", str(fmu), "--steps", str(steps), "--trajectory", trajectory]
+    if calls:
+        cmd.append("--calls-child")
     if table_file:
         cmd += ["--table-file", str(table_file)]
     if mode is not None:
@@ -186,11 +274,25 @@ def _measure(fmu: Path, mode: int | None, steps: int, table_file: Path | None = 
     return json.loads(proc.stdout.strip().splitlines()[-1])
 
 
-def _build_trivial(out: Path) -> Path:
+def interface(fmu: Path) -> tuple[int, int, int]:
+    """The numbers of Real inputs, Real outputs and Integer outputs of ``fmu`` (what a step sets and gets)."""
+    from fmpy import read_model_description
+    md = read_model_description(str(fmu))
+
+    def count(kind, causality):
+        return sum(1 for v in md.modelVariables if v.type == kind and v.causality == causality)
+    return count("Real", "input"), count("Real", "output"), count("Integer", "output")
+
+
+def _build_trivial(out: Path, like: Path) -> Path:
+    """A trivial pythonfmu FMU with the interface of ``like`` (pythonfmu's own runtime)."""
     from pythonfmu import FmuBuilder
-    script = out / "trivial_bench_slave.py"
-    script.write_text(TRIVIAL)
-    return Path(FmuBuilder.build_FMU(script, dest=out))
+    n_in, n_out, n_int = interface(like)
+    folder = out / "trivial"
+    folder.mkdir(exist_ok=True)
+    script = folder / "trivial_bench_slave.py"
+    script.write_text(TRIVIAL.format(n_in=n_in, n_out=n_out, n_int=n_int))
+    return Path(FmuBuilder.build_FMU(script, dest=folder))
 
 
 def _build_ours(out: Path) -> Path:
@@ -213,12 +315,19 @@ def main(argv=None):
                     help="only instantiate+init and the first step: N rounds, each a fresh process per FMU and "
                          "mode (with --compare, the other's too), the trivial FMU and the scipy imports, in an "
                          "order rotated every round; medians")
+    ap.add_argument("--calls", type=int, metavar="N",
+                    help="only the calls of a table-mode step (setReal, doStep, getReal, getInteger) timed one "
+                         "by one: N rounds of fresh processes (this FMU, --compare's, the trivial one); medians")
     ap.add_argument("--child", help=argparse.SUPPRESS)
+    ap.add_argument("--calls-child", action="store_true", help=argparse.SUPPRESS)
     ap.add_argument("--mode", type=int, help=argparse.SUPPRESS)
     ap.add_argument("--scipy-child", action="store_true", help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
     if args.scipy_child:
         print(json.dumps(scipy_child()))
+        return
+    if args.child and args.calls_child:
+        print(json.dumps(calls_child(args.child, args.mode, args.steps, args.trajectory)))
         return
     if args.child:
         print(json.dumps(child(args.child, args.mode, args.steps, args.table_file and str(args.table_file),
@@ -227,6 +336,8 @@ def main(argv=None):
     trajectories = TRAJECTORIES if args.trajectory == "all" else (args.trajectory,)
     if args.lockstep and args.compare:
         return _lockstep(args.fmu, args.compare, args.steps, trajectories)
+    if args.calls:
+        return _calls(args.fmu, args.compare, args.steps, args.calls, trajectories[0])
     if args.init_rounds:
         return _init_rounds(args.fmu, args.compare, args.init_rounds, trajectories[0])
 
@@ -235,7 +346,7 @@ def main(argv=None):
         t0 = time.perf_counter()
         fmu = args.fmu or _build_ours(tmp)
         build_s = None if args.fmu else time.perf_counter() - t0
-        trivial_fmu = _build_trivial(tmp)
+        trivial_fmu = _build_trivial(tmp, fmu)
         table_file = args.table_file and args.table_file.resolve()
         runs, scipy_floor = {}, {}
         for traj in trajectories:   # trivial and ours one after the other, per trajectory
@@ -248,7 +359,9 @@ def main(argv=None):
                                _measure(args.compare, 1, args.steps, table_file, trajectory=traj))
         size = fmu.stat().st_size
 
-    print(f"FMU benchmark ({args.steps} steps, setReal({N_IN}) + doStep + getReal({N_OUT}) + getInteger(1))")
+    n_in, n_out, n_int = interface(fmu)
+    print(f"FMU benchmark ({args.steps} steps, setReal({n_in}) + doStep + getReal({n_out}) + getInteger({n_int}); "
+          "the trivial FMU has the same interface)")
     print(f"FMU size {size / 1e6:.1f} MB" + (f", built in {build_s:.1f} s" if build_s is not None else ""))
     if args.table_file:
         print(f"mode 1 reads the table {args.table_file}")
@@ -288,7 +401,7 @@ def _init_rounds(fmu: Path | None, other: Path | None, rounds: int, trajectory: 
     machine falls on all alike; medians, and the ratios to the trivial FMU and this/other."""
     with tempfile.TemporaryDirectory(prefix="bench_fmu_") as tmp:
         fmu = fmu or _build_ours(Path(tmp))
-        cases = {"trivial": (_build_trivial(Path(tmp)), None), "this exact": (fmu, 0), "this table": (fmu, 1)}
+        cases = {"trivial": (_build_trivial(Path(tmp), fmu), None), "this exact": (fmu, 0), "this table": (fmu, 1)}
         if other:
             cases.update({"other exact": (other, 0), "other table": (other, 1)})
         names = list(cases) + ["scipy imports alone"]
@@ -331,7 +444,7 @@ def _lockstep_host(fmu: str, mode: int | None, steps: int, trajectory: str, conn
     while (job := conn.recv()) is not None:
         times = []
         for k in range(*job):
-            times.append(_timed_step(f, vin, vout, vint, inputs(trajectory, k, steps)[:len(vin)], k, h))
+            times.append(_timed_step(f, vin, vout, vint, padded(inputs(trajectory, k, steps), len(vin)), k, h))
         conn.send(times)
     f.terminate()
     f.freeInstance()
@@ -345,7 +458,7 @@ def _lockstep(fmu: Path | None, other: Path, steps: int, trajectories, chunk: in
     ctx = multiprocessing.get_context("spawn")
     with tempfile.TemporaryDirectory(prefix="bench_fmu_") as tmp:
         fmu = fmu or _build_ours(Path(tmp))
-        hosts = {"trivial": (_build_trivial(Path(tmp)), None), "this": (fmu, 0), "other": (other, 0)}
+        hosts = {"trivial": (_build_trivial(Path(tmp), fmu), None), "this": (fmu, 0), "other": (other, 0)}
         print(f"exact step (mode 0) in lockstep, {steps} steps, {chunk} at a time: this = {fmu}, other = {other}")
         for traj in trajectories:
             conns, procs = {}, []
