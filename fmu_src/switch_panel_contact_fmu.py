@@ -9,6 +9,7 @@ Units: SI at the FMU boundary; the solver works in mm, N, MPa, mrad (yaw).
 from __future__ import annotations
 
 import math
+import operator
 import os
 from typing import NamedTuple, Optional
 
@@ -222,6 +223,18 @@ _MODEL_MAP = {"back_to_back_mm": ("back_to_back", 1e3), "wheel_radius_mm": ("whe
 _POINT_MAP = (("contact_y", "y_rail_mm", 1e-3), ("contact_z", "z_rail_mm", 1e-3),
               ("contact_wheel_y", "y_wheel_mm", 1e-3), ("rolling_radius", "rolling_radius_mm", 1e-3),
               ("contact_angle", "contact_angle_rad", 1.0))
+# the outputs _publish and _publish_rolling write, in the order they compute them
+_RAIL_OUTPUTS = (("normal_force", "vertical_force", "lateral_force", "in_contact")
+                 + tuple(suffix for suffix, _, _ in _POINT_MAP) + ("max_pressure", "contact_area"))
+_PUBLISHED = (("contact_state", "switch_share")
+              + tuple(f"{rail}_{n}" for rail in ("stock", "switch") for n in _RAIL_OUTPUTS)
+              + ("stock_rail_deflection", "wheel_approach", "wheelset_roll", "opposite_rolling_radius",
+                 "rolling_radius_difference"))
+_PUBLISHED_ROLLING = (tuple(f"{rail}_{n}" for rail in ("stock", "switch", "opposite")
+                            for n in ("tangential_force_long", "tangential_force_lat", "spin_moment"))
+                      + ("rail_force_x", "rail_force_y", "rail_force_z",
+                         "opposite_rail_force_x", "opposite_rail_force_y", "opposite_rail_force_z"))
+_NO_POINT = (0.0,) * len(_POINT_MAP)
 # solver argument names (as InputError.name) -> FMU parameter
 _PARAM_OF_SOLVER_NAME = {k: n for k, (n, _) in _MODEL_MAP.items()}
 _PARAM_OF_SOLVER_NAME.update({"radius_mm": "wheel_radius", "rail_cant": "rail_cant", "panel": "panel",
@@ -241,6 +254,8 @@ _REAL_PARAMS = tuple(v.name for v in VARIABLES if v.causality is _PAR and v.type
                      and v.name not in _STEP_PARAMS)
 _MODEL_PARAMS = _REAL_PARAMS + ("panel", "wheel_profile", "profile_unit", "solver_mode", "table_file",
                                  "normal_model", "section_grid")
+#: the values of _MODEL_PARAMS, read in one call each step
+_model_params_of = operator.attrgetter(*_MODEL_PARAMS)
 
 
 class _BadInput(Exception):
@@ -294,7 +309,7 @@ class SwitchPanelContact(Fmi2Slave):
 
     # -- model --------------------------------------------------------------------------
     def _params_key(self):
-        return tuple(getattr(self, n) for n in _MODEL_PARAMS)
+        return _model_params_of(self)
 
     def _ensure_model(self) -> bool:
         """(Re)build the model when a parameter changed; False (and logged) if it cannot be built."""
@@ -442,48 +457,40 @@ class SwitchPanelContact(Fmi2Slave):
 
     def _publish(self, sol):
         """Outputs from a Solution (the exact solve's or the table's)."""
-        self.contact_state = _STATE_CODE[sol.state]
-        self.switch_share = float(sol.switch_share)
         totals = {rail: sol.rail_total(rail) for rail in ("stock", "switch")}
+        values = [_STATE_CODE[sol.state], float(sol.switch_share)]
         for rail, tot in totals.items():
-            setattr(self, f"{rail}_normal_force", float(tot.normal_N))
-            setattr(self, f"{rail}_vertical_force", float(tot.vertical_N))
-            setattr(self, f"{rail}_lateral_force", float(tot.lateral_N))
             dom = tot.dominant
-            setattr(self, f"{rail}_in_contact", dom is not None)
-            for suffix, attr, f in _POINT_MAP:
-                setattr(self, f"{rail}_{suffix}", 0.0 if dom is None else float(getattr(dom, attr)) * f)
+            values += (float(tot.normal_N), float(tot.vertical_N), float(tot.lateral_N), dom is not None)
+            values += _NO_POINT if dom is None else [float(getattr(dom, attr)) * f for _, attr, f in _POINT_MAP]
             # as Solution.scalars(): highest pressure and total area over the rail's contacts
             on_rail = [c for c in sol.contacts if c.rail == rail]
-            p_max = max((c.max_pressure_MPa for c in on_rail), default=0.0)
-            setattr(self, f"{rail}_max_pressure", float(p_max) * 1e6)
-            setattr(self, f"{rail}_contact_area", float(sum(c.area_mm2 for c in on_rail)) * 1e-6)
-        self.stock_rail_deflection = float(sol.stock_deflection_mm) * 1e-3
-        self.wheel_approach = float(sol.approach_mm) * 1e-3
-        self.wheelset_roll = float(sol.roll_rad)
-        self.opposite_rolling_radius = _si_or_zero(sol.opposite_rolling_radius_mm)
-        self.rolling_radius_difference = _si_or_zero(sol.rolling_radius_difference_mm)
+            values += (float(max((c.max_pressure_MPa for c in on_rail), default=0.0)) * 1e6,
+                       float(sum(c.area_mm2 for c in on_rail)) * 1e-6)
+        values += (float(sol.stock_deflection_mm) * 1e-3, float(sol.approach_mm) * 1e-3, float(sol.roll_rad),
+                   _si_or_zero(sol.opposite_rolling_radius_mm), _si_or_zero(sol.rolling_radius_difference_mm))
+        # plain attributes of this object (pythonfmu's accessors read them): one update
+        self.__dict__.update(zip(_PUBLISHED, values))
         self._publish_rolling(sol, totals)
 
     def _publish_rolling(self, sol, totals):
         """Tangential outputs (0 in the static solve) and the total force on the panel-side rails."""
         r = sol.rolling
+        values = []
         for rail in ("stock", "switch", "opposite"):
             f = r.on_rail(sol.contacts, rail) if r is not None else None
-            setattr(self, f"{rail}_tangential_force_long", 0.0 if f is None else float(f.long_N))
-            setattr(self, f"{rail}_tangential_force_lat", 0.0 if f is None else float(f.lat_N))
-            setattr(self, f"{rail}_spin_moment", 0.0 if f is None else float(f.spin_moment_Nmm) * 1e-3)
+            values += (0.0, 0.0, 0.0) if f is None else (float(f.long_N), float(f.lat_N),
+                                                         float(f.spin_moment_Nmm) * 1e-3)
         if r is not None:
             x, y, z = r.rail_force_N
         else:
             x = 0.0
             y = sum(t.lateral_N for t in totals.values())
             z = sum(t.vertical_N for t in totals.values())
-        self.rail_force_x, self.rail_force_y, self.rail_force_z = float(x), float(y), float(z)
         xo, yo, zo = (r.opposite_rail_force_N if r is not None and r.opposite_rail_force_N is not None
                       else (0.0, 0.0, 0.0))
-        self.opposite_rail_force_x, self.opposite_rail_force_y, self.opposite_rail_force_z = (
-            float(xo), float(yo), float(zo))
+        values += (float(x), float(y), float(z), float(xo), float(yo), float(zo))
+        self.__dict__.update(zip(_PUBLISHED_ROLLING, values))
 
     # -- logging ------------------------------------------------------------------------
     def _error(self, msg: str):

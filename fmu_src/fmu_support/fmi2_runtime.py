@@ -29,9 +29,12 @@ Nothing here calls back into C and nothing is registered with the host's interpr
 import builtins
 import importlib.util
 import math
+import operator
 import os
+import struct
 import sys
 import threading
+import types
 import warnings
 from enum import IntEnum
 
@@ -64,6 +67,8 @@ _CATEGORY = {Status.OK: "logAll", Status.WARNING: "logStatusWarning", Status.DIS
 _lock = threading.RLock()
 #: Python warnings logged per instance at most (a warning whose text changed every step would flood)
 MAX_PYTHON_WARNINGS = 50
+#: value-reference arrays an instance keeps resolved (hosts pass the same few arrays every step)
+MAX_RESOLVED_ARRAYS = 64
 _resource_dirs: list = []      # extraction folders of this build, newest first
 
 
@@ -161,6 +166,80 @@ def may_set(var, mode: Mode):
     return "the instance is terminated (only fmi2Reset or fmi2FreeInstance may follow)"
 
 
+# ------------------------------------------------------------------ value access
+def _plain_accessor_codes(cls) -> dict:
+    """The code of pythonfmu's own getter and setter (the lambdas ``Fmi2Slave.register_variable``
+    gives a variable without its own): ``getattr``/``setattr`` of the owner's attribute named
+    ``var.local_name``. Empty if this pythonfmu has no such lambdas (then every access calls
+    the variable's getter or setter)."""
+    codes = _accessor_codes.get(cls)
+    if codes is None:
+        base = next((b for b in cls.__mro__ if b.__name__ == "Fmi2Slave"), None)
+        register = getattr(getattr(base, "register_variable", None), "__code__", None)
+        codes = {}
+        for c in (register.co_consts if register else ()):
+            if isinstance(c, types.CodeType) and set(c.co_freevars) == {"owner", "var"}:
+                if c.co_names == ("getattr", "local_name") and c.co_argcount == 0:
+                    codes[c] = "get"
+                elif c.co_names == ("setattr", "local_name") and c.co_argcount == 1:
+                    codes[c] = "set"
+        _accessor_codes[cls] = codes
+    return codes
+
+
+_accessor_codes: dict = {}
+
+
+def _plain_attribute(slave, accessor, role: str):
+    """The name of the slave's attribute that ``accessor`` (a variable's getter or setter) reads
+    or writes if it is pythonfmu's own accessor of an attribute of the slave itself, else None."""
+    code = getattr(accessor, "__code__", None)
+    if _plain_accessor_codes(type(slave)).get(code) != role:
+        return None
+    cells = dict(zip(code.co_freevars, (c.cell_contents for c in accessor.__closure__)))
+    return cells["var"].local_name if cells["owner"] is slave else None
+
+
+class _Access:
+    """A value-reference array of one type, resolved for one slave: its variables, the FMI
+    rules' verdict on setting them in each mode, and the fastest equivalent way to read and
+    write them. Kept per instance and array (``Instance._resolve``), dropped with the slave."""
+
+    def __init__(self, slave, kind: str, variables):
+        self.kind, self.variables = kind, variables
+        self.refusals = {}                      # Mode -> the refusal message, or None
+        fmt = _TYPES[kind][1]
+        # pythonfmu's own getters are getattr(slave, name): all of them in one attrgetter call
+        names = [_plain_attribute(slave, v.getter, "get") for v in variables]
+        self.read = None
+        if variables and fmt and None not in names:
+            many = operator.attrgetter(*names)
+            self.read = many if len(names) > 1 else (lambda obj: (many(obj),))
+        self.pack = struct.Struct(f"{len(variables)}{fmt}").pack_into if fmt else None
+        # pythonfmu's own setters are setattr(slave, name, v); where that can only store into the
+        # instance's __dict__ (no property or slot of that name, no __setattr__ of the class),
+        # nothing can raise or warn: one dict update
+        names = [_plain_attribute(slave, v.setter, "set") if v.setter is not None else None for v in variables]
+        cls = type(slave)
+        plain = (None not in names and cls.__setattr__ is object.__setattr__ and hasattr(slave, "__dict__")
+                 and not any(hasattr(cls, n) for n in names))
+        self.store = names if plain else None
+
+    def refusal(self, mode: Mode):
+        """Why these variables cannot be set in ``mode`` (the first that cannot), or None."""
+        if mode not in self.refusals:
+            why = None
+            for var in self.variables:
+                why = may_set(var, mode)
+                if why is None and var.setter is None:
+                    why = "it has no setter"
+                if why:
+                    why = f"{var.name} cannot be set: {why}"
+                    break
+            self.refusals[mode] = why
+        return self.refusals[mode]
+
+
 class Instance:
     """One FMU instance: the slave object, the FMI state and the queued log messages."""
 
@@ -179,6 +258,7 @@ class Instance:
         self.time = 0.0
         self.terminate_requested = False
         self._warned = set()            # Python warnings already logged
+        self._resolved = {}             # (kind, value-reference bytes) -> _Access of this slave
 
     # ---- logging -----------------------------------------------------------------------
     def log(self, status: Status, message: str, category=None, selectable: bool = False):
@@ -356,61 +436,86 @@ class Instance:
             out.append(var)
         return out
 
-    def get(self, function: str, kind: str, vrs: memoryview, values: memoryview) -> Status:
-        with _lock:
+    def _resolve(self, function: str, kind: str, vrs: memoryview):
+        """The _Access of a value-reference array (resolved on its first use by this slave), or a
+        Status if a reference is unknown or of another type (refused every time, never kept)."""
+        key = (kind, vrs.tobytes())
+        access = self._resolved.get(key)
+        if access is None:
             variables = self._variables(function, kind, vrs.cast("I"))
             if isinstance(variables, Status):
                 return variables
-            out = values.cast(_TYPES[kind][1])
-            convert = float if kind == "R" else int
+            if len(self._resolved) >= MAX_RESOLVED_ARRAYS:
+                self._resolved.clear()
+            access = self._resolved[key] = _Access(self.slave, kind, variables)
+        return access
+
+    def get(self, function: str, kind: str, vrs: memoryview, values: memoryview) -> Status:
+        with _lock:
+            access = self._resolve(function, kind, vrs)
+            if isinstance(access, Status):
+                return access
             try:
-                for i, var in enumerate(variables):
-                    out[i] = convert(bool(var.getter()) if kind == "B" else var.getter())
+                if access.read is not None:
+                    got = access.read(self.slave)
+                    try:
+                        access.pack(values, 0, *(map(bool, got) if kind == "B" else got))
+                        return Status.OK
+                    except struct.error:   # a value struct does not take as it is: converted one by one
+                        pass
+                else:
+                    got = [var.getter() for var in access.variables]
+                out = values.cast(_TYPES[kind][1])
+                convert = float if kind == "R" else int
+                for i, value in enumerate(got):
+                    out[i] = convert(bool(value) if kind == "B" else value)
             except Exception as e:
                 return self.error(f"{function}: {type(e).__name__}: {e}")
             return Status.OK
 
     def set(self, function: str, kind: str, vrs: memoryview, values: memoryview) -> Status:
         with _lock:
-            variables = self._variables(function, kind, vrs.cast("I"))
-            if isinstance(variables, Status):
-                return variables
+            access = self._resolve(function, kind, vrs)
+            if isinstance(access, Status):
+                return access
             new = values.cast(_TYPES[kind][1]).tolist()
             if kind == "B":
                 new = [bool(v) for v in new]
-            return self._assign(function, variables, new)
+            return self._assign(function, access, new)
 
     def get_string(self, vrs: memoryview):
         with _lock:
-            variables = self._variables("fmi2GetString", "S", vrs.cast("I"))
-            if isinstance(variables, Status):
-                return int(variables)
+            access = self._resolve("fmi2GetString", "S", vrs)
+            if isinstance(access, Status):
+                return int(access)
             try:
-                return b"".join(str(var.getter()).replace("\0", " ").encode("utf-8") + b"\0" for var in variables)
+                return b"".join(str(var.getter()).replace("\0", " ").encode("utf-8") + b"\0"
+                                for var in access.variables)
             except Exception as e:
                 return int(self.error(f"fmi2GetString: {type(e).__name__}: {e}"))
 
     def set_string(self, vrs: memoryview, values: bytes) -> Status:
         with _lock:
-            variables = self._variables("fmi2SetString", "S", vrs.cast("I"))
-            if isinstance(variables, Status):
-                return variables
+            access = self._resolve("fmi2SetString", "S", vrs)
+            if isinstance(access, Status):
+                return access
             new = [v.decode("utf-8", "replace") for v in values.split(b"\0")[:-1]]
-            return self._assign("fmi2SetString", variables, new)
+            return self._assign("fmi2SetString", access, new)
 
-    def _assign(self, function: str, variables, new) -> Status:
-        for var in variables:        # all or nothing: refuse before anything is set
-            why = may_set(var, self.mode)
-            if why is None and var.setter is None:
-                why = "it has no setter"
-            if why:
-                return self.error(f"{function}: {var.name} cannot be set: {why}")
-        ok = True
-        for var, value in zip(variables, new):
-            ok, _ = self._slave_call(function, var.setter, value)
-            if not ok:
-                break
+    def _assign(self, function: str, access: _Access, new) -> Status:
+        why = access.refusal(self.mode)     # all or nothing: refused before anything is set
+        if why:
+            return self.error(f"{function}: {why}")
+        if access.store is not None:
+            vars(self.slave).update(zip(access.store, new))
+            return Status.OK
+        ok, _ = self._slave_call(function, self._set_each, access.variables, new)
         return Status.OK if ok else Status.ERROR
+
+    @staticmethod
+    def _set_each(variables, new):
+        for var, value in zip(variables, new):
+            var.setter(value)
 
     # ---- FMU state ---------------------------------------------------------------------------
     # _get_fmu_state and friends are pythonfmu's hooks for a runtime (its own C++ one calls them)
