@@ -235,6 +235,7 @@ _PUBLISHED_ROLLING = (tuple(f"{rail}_{n}" for rail in ("stock", "switch", "oppos
                       + ("rail_force_x", "rail_force_y", "rail_force_z",
                          "opposite_rail_force_x", "opposite_rail_force_y", "opposite_rail_force_z"))
 _NO_POINT = (0.0,) * len(_POINT_MAP)
+_NO_CREEP = (0.0,) * 9      # the three rails' tangential forces and spin moments
 # solver argument names (as InputError.name) -> FMU parameter
 _PARAM_OF_SOLVER_NAME = {k: n for k, (n, _) in _MODEL_MAP.items()}
 _PARAM_OF_SOLVER_NAME.update({"radius_mm": "wheel_radius", "rail_cant": "rail_cant", "panel": "panel",
@@ -463,10 +464,15 @@ class SwitchPanelContact(Fmi2Slave):
             dom = tot.dominant
             values += (float(tot.normal_N), float(tot.vertical_N), float(tot.lateral_N), dom is not None)
             values += _NO_POINT if dom is None else [float(getattr(dom, attr)) * f for _, attr, f in _POINT_MAP]
-            # as Solution.scalars(): highest pressure and total area over the rail's contacts
-            on_rail = [c for c in sol.contacts if c.rail == rail]
-            values += (float(max((c.max_pressure_MPa for c in on_rail), default=0.0)) * 1e6,
-                       float(sum(c.area_mm2 for c in on_rail)) * 1e-6)
+            # as Solution.scalars(): highest pressure and total area over the rail's contacts (the
+            # first highest, as max(); the sum from 0, as sum())
+            p_max, area = None, 0
+            for c in sol.contacts:
+                if c.rail == rail:
+                    area += c.area_mm2
+                    if p_max is None or c.max_pressure_MPa > p_max:
+                        p_max = c.max_pressure_MPa
+            values += (float(0.0 if p_max is None else p_max) * 1e6, float(area) * 1e-6)
         values += (float(sol.stock_deflection_mm) * 1e-3, float(sol.approach_mm) * 1e-3, float(sol.roll_rad),
                    _si_or_zero(sol.opposite_rolling_radius_mm), _si_or_zero(sol.rolling_radius_difference_mm))
         # plain attributes of this object (pythonfmu's accessors read them): one update
@@ -476,20 +482,19 @@ class SwitchPanelContact(Fmi2Slave):
     def _publish_rolling(self, sol, totals):
         """Tangential outputs (0 in the static solve) and the total force on the panel-side rails."""
         r = sol.rolling
-        values = []
-        for rail in ("stock", "switch", "opposite"):
-            f = r.on_rail(sol.contacts, rail) if r is not None else None
-            values += (0.0, 0.0, 0.0) if f is None else (float(f.long_N), float(f.lat_N),
-                                                         float(f.spin_moment_Nmm) * 1e-3)
-        if r is not None:
-            x, y, z = r.rail_force_N
-        else:
-            x = 0.0
+        if r is None:       # the static solve: no creep forces, the rail force is the rails' totals
             y = sum(t.lateral_N for t in totals.values())
             z = sum(t.vertical_N for t in totals.values())
-        xo, yo, zo = (r.opposite_rail_force_N if r is not None and r.opposite_rail_force_N is not None
-                      else (0.0, 0.0, 0.0))
-        values += (float(x), float(y), float(z), float(xo), float(yo), float(zo))
+            values = _NO_CREEP + (0.0, float(y), float(z), 0.0, 0.0, 0.0)
+        else:
+            values = []
+            for rail in ("stock", "switch", "opposite"):
+                f = r.on_rail(sol.contacts, rail)
+                values += (0.0, 0.0, 0.0) if f is None else (float(f.long_N), float(f.lat_N),
+                                                             float(f.spin_moment_Nmm) * 1e-3)
+            x, y, z = r.rail_force_N
+            xo, yo, zo = r.opposite_rail_force_N if r.opposite_rail_force_N is not None else (0.0, 0.0, 0.0)
+            values += (float(x), float(y), float(z), float(xo), float(yo), float(zo))
         self.__dict__.update(zip(_PUBLISHED_ROLLING, values))
 
     # -- logging ------------------------------------------------------------------------

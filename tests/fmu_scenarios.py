@@ -321,6 +321,51 @@ def reset_scenario(fmu: str, params_b: dict, point):
             "after_reset_defaults": after_reset_defaults, "fresh_defaults": fresh_defaults}
 
 
+def same_arrays_across_reset(fmu: str, runs):
+    """As hosts call: one array of every Real input set and one of every Real output got each step,
+    the same arrays throughout; a run, fmi2Reset, another run (solver_mode 1, the table), against a
+    fresh instance given the second run. ``runs``: two lists of steps, each the Real inputs."""
+    from fmpy import read_model_description
+    from fmpy.fmi2 import FMU2Slave
+    unz = unzip(fmu)
+    md = read_model_description(unz)
+    reals = [v for v in md.modelVariables if v.type == "Real"]
+    vin = [v.valueReference for v in reals if v.causality == "input"]
+    vout = [v.valueReference for v in reals if v.causality == "output"]
+    mode = [v.valueReference for v in md.modelVariables if v.name == "solver_mode"]
+
+    def new(name):
+        f = FMU2Slave(guid=md.guid, unzipDirectory=unz, modelIdentifier=md.coSimulation.modelIdentifier,
+                      instanceName=name)
+        f.instantiate()
+        return f
+
+    def run(f, steps):
+        f.setupExperiment(startTime=0.0)
+        f.enterInitializationMode()
+        f.setInteger(mode, [1])
+        f.exitInitializationMode()
+        rows = []
+        for k, u in enumerate(steps):
+            f.setReal(vin, u)
+            f.doStep(currentCommunicationPoint=0.01 * k, communicationStepSize=0.01)
+            rows.append(f.getReal(vout))
+        return rows
+
+    a = new("reset")
+    first = run(a, runs[0])
+    a.reset()
+    out = {"first": first, "after_reset": a.getReal(vout), "second": run(a, runs[1])}
+    a.terminate()
+    a.freeInstance()
+    b = new("fresh")
+    out.update(fresh_start=b.getReal(vout), fresh=run(b, runs[1]))
+    b.terminate()
+    b.freeInstance()
+    out["names"] = [v.name for v in reals if v.causality == "output"]
+    return out
+
+
 def state_roundtrip(fmu: str, points):
     """get/set and serialise/deserialise FMU state; replay after restoring must be identical."""
     d = Driver(unzip(fmu))

@@ -176,6 +176,23 @@ def test_reset_gives_a_fresh_instance(fmu):
     assert len(r["warn_before"]) == 1 and len(r["warn_after"]) == 1   # warn-once memory is reset too
 
 
+def test_the_same_arrays_every_step_across_a_reset(fmu):
+    """Hosts set and get the same value-reference arrays every step (the runtime keeps them
+    resolved): after fmi2Reset they reach the new instance's values, as a fresh instance's do."""
+    # Real inputs: lateral_displacement, section_position, wheel_load, yaw_angle, forward_speed, ...
+    runs = [[[0.002, 5.5, 80e3, 0.0, 0.0, 0.0, 0.0, 0.0], [0.006, 5.9, 60e3, 0.0, 0.0, 0.0, 0.0, 0.0]],
+            [[0.010, 6.2, 100e3, 0.0, 0.0, 0.0, 0.0, 0.0], [0.004, 5.7, 90e3, 0.0, 0.0, 0.0, 0.0, 0.0]]]
+    r = run_fresh("same_arrays_across_reset", fmu=fmu, runs=runs)
+    assert r["after_reset"] == r["fresh_start"]
+    assert r["second"] == r["fresh"]
+    share = r["names"].index("switch_share")
+    assert [row[share] for row in r["first"]] != [row[share] for row in r["second"]]
+    # the rows are the table's answers at those inputs: within its accuracy of the exact solve
+    reference = _reference([tuple(u[:4]) for u in runs[1]])
+    for row, want in zip(r["second"], reference):
+        assert row[share] == pytest.approx(want["switch_share"], abs=0.01)
+
+
 def test_fmu_state_round_trips_exactly(fmu):
     import fmu_scenarios
     pts = [tuple(p[1:]) + (0.0,) for p in fmu_scenarios.sweep(n=8)]
