@@ -4,7 +4,7 @@ as ratios to a trivial pythonfmu FMU stepped the same way.
 
     python benchmarks/bench_fmu.py [--fmu SwitchPanelContact.fmu] [--steps 300] [--table-file T.npz]
                                    [--trajectory sweep|run2.5|run20|all] [--compare OTHER.fmu]
-                                   [--lockstep] [--init-rounds N] [--calls N]
+                                   [--lockstep] [--init-rounds N] [--calls N] [--old-floor]
 
 Trajectories: ``sweep`` s 5.2 -> 6.4 m with y 0 -> 12 mm over the steps; ``run2.5`` and
 ``run20`` a wheelset running along the panel (issue 13), ``section_position`` advancing
@@ -284,11 +284,16 @@ def interface(fmu: Path) -> tuple[int, int, int]:
     return count("Real", "input"), count("Real", "output"), count("Integer", "output")
 
 
-def _build_trivial(out: Path, like: Path) -> Path:
-    """A trivial pythonfmu FMU with the interface of ``like`` (pythonfmu's own runtime)."""
+#: the interface this benchmark's trivial FMU had before it mirrored the FMU measured (--old-floor)
+OLD_FLOOR = (4, 26, 0)
+
+
+def _build_trivial(out: Path, like: Path | None, counts: tuple[int, int, int] | None = None) -> Path:
+    """A trivial pythonfmu FMU with the interface of ``like`` (or ``counts``: Real inputs, Real
+    outputs, Integer outputs), run by pythonfmu's own runtime."""
     from pythonfmu import FmuBuilder
-    n_in, n_out, n_int = interface(like)
-    folder = out / "trivial"
+    n_in, n_out, n_int = counts or interface(like)
+    folder = out / f"trivial_{n_in}_{n_out}_{n_int}"
     folder.mkdir(exist_ok=True)
     script = folder / "trivial_bench_slave.py"
     script.write_text(TRIVIAL.format(n_in=n_in, n_out=n_out, n_int=n_int))
@@ -318,6 +323,9 @@ def main(argv=None):
     ap.add_argument("--calls", type=int, metavar="N",
                     help="only the calls of a table-mode step (setReal, doStep, getReal, getInteger) timed one "
                          "by one: N rounds of fresh processes (this FMU, --compare's, the trivial one); medians")
+    ap.add_argument("--old-floor", action="store_true",
+                    help="also the trivial FMU of the interface this benchmark used before (4 Real inputs, 26 Real "
+                         "outputs, no Integer output), as a row beside the mirrored one")
     ap.add_argument("--child", help=argparse.SUPPRESS)
     ap.add_argument("--calls-child", action="store_true", help=argparse.SUPPRESS)
     ap.add_argument("--mode", type=int, help=argparse.SUPPRESS)
@@ -347,10 +355,13 @@ def main(argv=None):
         fmu = args.fmu or _build_ours(tmp)
         build_s = None if args.fmu else time.perf_counter() - t0
         trivial_fmu = _build_trivial(tmp, fmu)
+        old_floor_fmu = _build_trivial(tmp, None, OLD_FLOOR) if args.old_floor else None
         table_file = args.table_file and args.table_file.resolve()
-        runs, scipy_floor = {}, {}
+        runs, scipy_floor, old_floor = {}, {}, {}
         for traj in trajectories:   # trivial and ours one after the other, per trajectory
             scipy_floor[traj] = _measure_scipy()
+            if old_floor_fmu:
+                old_floor[traj] = _measure(old_floor_fmu, None, args.steps, trajectory=traj)
             runs[traj] = (_measure(trivial_fmu, None, args.steps, trajectory=traj),
                           _measure(fmu, 0, args.steps, trajectory=traj),
                           _measure(fmu, 1, args.steps, table_file, trajectory=traj))
@@ -369,8 +380,11 @@ def main(argv=None):
         tr_step, tr_init = trivial["step_median_s"], trivial["init_s"]
         print(f"\ntrajectory {traj}")
         print(f"{'':28s}{'median':>10s}{'x trivial':>10s}{'1st step':>10s}{'max >1st':>10s}")
-        rows = [("trivial pythonfmu doStep", trivial), ("exact (mode 0) doStep", exact),
-                ("table (mode 1) 1st pass", table), ("table (mode 1) 2nd pass", table)]
+        rows = [("trivial pythonfmu doStep", trivial)]
+        if traj in old_floor:
+            rows.append(("trivial, {} in/{} out (old)".format(*OLD_FLOOR), old_floor[traj]))
+        rows += [("exact (mode 0) doStep", exact),
+                 ("table (mode 1) 1st pass", table), ("table (mode 1) 2nd pass", table)]
         if other:
             rows += [("compared: exact doStep", other[0]), ("compared: table 1st pass", other[1]),
                      ("compared: table 2nd pass", other[1])]
