@@ -167,6 +167,9 @@ def may_set(var, mode: Mode):
 
 
 # ------------------------------------------------------------------ value access
+_accessor_codes: dict = {}     # slave class -> {code of pythonfmu's own accessor: "get" | "set"}
+
+
 def _plain_accessor_codes(cls) -> dict:
     """The code of pythonfmu's own getter and setter (the lambdas ``Fmi2Slave.register_variable``
     gives a variable without its own): ``getattr``/``setattr`` of the owner's attribute named
@@ -187,9 +190,6 @@ def _plain_accessor_codes(cls) -> dict:
     return codes
 
 
-_accessor_codes: dict = {}
-
-
 def _plain_attribute(slave, accessor, role: str):
     """The name of the slave's attribute that ``accessor`` (a variable's getter or setter) reads
     or writes if it is pythonfmu's own accessor of an attribute of the slave itself, else None."""
@@ -206,7 +206,7 @@ class _Access:
     write them. Kept per instance and array (``Instance._resolve``), dropped with the slave."""
 
     def __init__(self, slave, kind: str, variables):
-        self.kind, self.variables = kind, variables
+        self.variables = variables
         self.refusals = {}                      # Mode -> the refusal message, or None
         fmt = _TYPES[kind][1]
         # pythonfmu's own getters are getattr(slave, name): all of them in one attrgetter call
@@ -414,6 +414,7 @@ class Instance:
         with _lock:
             self._take_slave_messages()     # the C half passes them on after this call
             self.slave = self.vars = None
+            self._resolved = {}
 
     def last_successful_time(self) -> float:
         return float(self.time)
