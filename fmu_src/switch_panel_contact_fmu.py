@@ -18,6 +18,7 @@ from pythonfmu.default_experiment import DefaultExperiment
 from pythonfmu.enums import Fmi2Status
 from turnout_contact.errors import TurnoutContactError
 from turnout_contact.geometry import MAX_YAW_MRAD
+from turnout_contact.solution import dominant
 
 FMU_VERSION = "0.1.0"
 
@@ -457,34 +458,35 @@ class SwitchPanelContact(Fmi2Slave):
                 f"{self.lateral_displacement!r} m is outside the table; the exact solve is used there")
 
     def _publish(self, sol):
-        """Outputs from a Solution (the exact solve's or the table's)."""
-        totals = {rail: sol.rail_total(rail) for rail in ("stock", "switch")}
+        """Outputs from a Solution (the exact solve's or the table's): each rail's sums, dominant
+        contact, highest pressure and total area as Solution.rail_total and Solution.scalars()
+        give them, from one list of the rail's contacts."""
         values = [_STATE_CODE[sol.state], float(sol.switch_share)]
-        for rail, tot in totals.items():
-            dom = tot.dominant
-            values += (float(tot.normal_N), float(tot.vertical_N), float(tot.lateral_N), dom is not None)
+        rail_sums = []
+        for rail in ("stock", "switch"):
+            on_rail = [c for c in sol.contacts if c.rail == rail]
+            sums = (float(sum([c.normal_force_N for c in on_rail])), float(sum([c.vertical_force_N for c in on_rail])),
+                    float(sum([c.lateral_force_N for c in on_rail])))
+            dom = dominant(on_rail)
+            values += sums
+            values.append(dom is not None)
             values += _NO_POINT if dom is None else [float(getattr(dom, attr)) * f for _, attr, f in _POINT_MAP]
-            # as Solution.scalars(): highest pressure and total area over the rail's contacts (the
-            # first highest, as max(); the sum from 0, as sum())
-            p_max, area = None, 0
-            for c in sol.contacts:
-                if c.rail == rail:
-                    area += c.area_mm2
-                    if p_max is None or c.max_pressure_MPa > p_max:
-                        p_max = c.max_pressure_MPa
-            values += (float(0.0 if p_max is None else p_max) * 1e6, float(area) * 1e-6)
+            values += (float(max([c.max_pressure_MPa for c in on_rail], default=0.0)) * 1e6,
+                       float(sum([c.area_mm2 for c in on_rail])) * 1e-6)
+            rail_sums.append(sums)
         values += (float(sol.stock_deflection_mm) * 1e-3, float(sol.approach_mm) * 1e-3, float(sol.roll_rad),
                    _si_or_zero(sol.opposite_rolling_radius_mm), _si_or_zero(sol.rolling_radius_difference_mm))
         # plain attributes of this object (pythonfmu's accessors read them): one update
         self.__dict__.update(zip(_PUBLISHED, values))
-        self._publish_rolling(sol, totals)
+        self._publish_rolling(sol, rail_sums)
 
-    def _publish_rolling(self, sol, totals):
-        """Tangential outputs (0 in the static solve) and the total force on the panel-side rails."""
+    def _publish_rolling(self, sol, rail_sums):
+        """Tangential outputs (0 in the static solve) and the total force on the panel-side rails
+        (``rail_sums``: the stock and switch rail's normal, vertical and lateral sums)."""
         r = sol.rolling
         if r is None:       # the static solve: no creep forces, the rail force is the rails' totals
-            y = sum(t.lateral_N for t in totals.values())
-            z = sum(t.vertical_N for t in totals.values())
+            y = sum([lateral for _, _, lateral in rail_sums])
+            z = sum([vertical for _, vertical, _ in rail_sums])
             values = _NO_CREEP + (0.0, float(y), float(z), 0.0, 0.0, 0.0)
         else:
             values = []

@@ -82,7 +82,8 @@ TYPE = {"R": "Real", "I": "Integer", "B": "Boolean"}
 
 def set_values(inst, kind, refs, values):
     fmt = {"R": "d", "I": "i", "B": "i"}[kind]
-    return int(inst.set(f"fmi2Set{TYPE[kind]}", kind, _vrs(*refs), memoryview(struct.pack(f"{len(refs)}{fmt}", *values))))
+    values = memoryview(struct.pack(f"{len(refs)}{fmt}", *values))
+    return int(inst.set(f"fmi2Set{TYPE[kind]}", kind, _vrs(*refs), values))
 
 
 def get_values(inst, kind, refs):

@@ -164,3 +164,15 @@ def test_rolling_radius_difference_is_odd_in_y_on_plain_track():
                                                                                                            abs=1e-9)
     assert all(dr[y + 1] > dr[y] for y in range(5))
     assert 0.01 < dr[2] / (2 * 2) < 0.2
+
+
+def test_the_dominant_contact_is_the_first_with_the_largest_normal_force():
+    """The contact a rail's positions are given at (RailTotal.dominant, the FMU's outputs)."""
+    from turnout_contact.solution import ContactResult, dominant
+
+    def contact(rail, n):
+        return ContactResult(rail, 0.0, 0.0, 0.0, 430.0, 0.0, n, n, 0.0, 0.01, 1000.0, 50.0)
+
+    a, b, c = contact("stock", 10e3), contact("switch", 30e3), contact("switch", 30e3)
+    assert dominant([a, b, c]) is b and dominant([c, b, a]) is c and dominant([a]) is a
+    assert dominant([]) is None

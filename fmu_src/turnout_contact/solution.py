@@ -11,6 +11,7 @@ import json
 import math
 from dataclasses import dataclass, field
 from functools import cached_property
+from operator import attrgetter
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -98,6 +99,15 @@ class ContactResult:
         return d
 
 
+def dominant(contacts):
+    """The contact carrying the largest normal force (the first of equals), None if there is none:
+    the contact a rail's positions, radius and angle are given at."""
+    return max(contacts, key=_normal_force, default=None)
+
+
+_normal_force = attrgetter("normal_force_N")
+
+
 @dataclass(frozen=True)
 class RailTotal:
     """Forces summed over the contacts of one rail, and its dominant contact."""
@@ -139,7 +149,7 @@ class Solution:
         cs = self.on(rail)
         if not cs:
             return RailTotal(rail, 0.0, 0.0, 0.0, None)
-        dom = max(cs, key=lambda c: c.normal_force_N)
+        dom = dominant(cs)
         return RailTotal(rail=rail,
                          normal_N=float(sum(c.normal_force_N for c in cs)),
                          vertical_N=float(sum(c.vertical_force_N for c in cs)),
@@ -163,7 +173,7 @@ class Solution:
         panel = [c for c in self.contacts if c.rail in ("stock", "switch")]
         if not panel:
             return math.nan
-        return max(panel, key=lambda c: c.normal_force_N).rolling_radius_mm - self.opposite_rolling_radius_mm
+        return dominant(panel).rolling_radius_mm - self.opposite_rolling_radius_mm
 
     def to_dict(self, patches: bool = False) -> dict:
         d = {
