@@ -465,14 +465,22 @@ class SwitchPanelContact(Fmi2Slave):
         rail_sums = []
         for rail in ("stock", "switch"):
             on_rail = [c for c in sol.contacts if c.rail == rail]
-            sums = (float(sum([c.normal_force_N for c in on_rail])), float(sum([c.vertical_force_N for c in on_rail])),
-                    float(sum([c.lateral_force_N for c in on_rail])))
+            # the sums from 0 in the contacts' order (as sum()), the first highest pressure (as max())
+            normal = vertical = lateral = area = 0
+            p_max = None
+            for c in on_rail:
+                normal += c.normal_force_N
+                vertical += c.vertical_force_N
+                lateral += c.lateral_force_N
+                area += c.area_mm2
+                if p_max is None or c.max_pressure_MPa > p_max:
+                    p_max = c.max_pressure_MPa
+            sums = (float(normal), float(vertical), float(lateral))
             dom = dominant(on_rail)
             values += sums
             values.append(dom is not None)
             values += _NO_POINT if dom is None else [float(getattr(dom, attr)) * f for _, attr, f in _POINT_MAP]
-            values += (float(max([c.max_pressure_MPa for c in on_rail], default=0.0)) * 1e6,
-                       float(sum([c.area_mm2 for c in on_rail])) * 1e-6)
+            values += (float(0.0 if p_max is None else p_max) * 1e6, float(area) * 1e-6)
             rail_sums.append(sums)
         values += (float(sol.stock_deflection_mm) * 1e-3, float(sol.approach_mm) * 1e-3, float(sol.roll_rad),
                    _si_or_zero(sol.opposite_rolling_radius_mm), _si_or_zero(sol.rolling_radius_difference_mm))
