@@ -21,10 +21,10 @@ with one contact per rail; at a node it is that node's exact solution, with all
 its contacts.
 
 This "law path" (:meth:`ContactTable._between`) serves creep steps, zero loads and
-loads beyond the tables. A static step reads the same from each node's rails,
-tabulated against their closure when the node is filled (:mod:`.table_rails`), and
-solves that load sharing on their weighted sums: within 5e-4 of the law path (3e-5
-measured; tests/test_table_rails.py), without evaluating every candidate's law.
+loads beyond the tables. A static step reads the same from the cell's rails, each a
+function of its closure read on a grid (:mod:`.table_rails`, compiled), and solves that
+load sharing on their weighted sums: within 5e-4 of the law path (3e-5 measured;
+tests/test_table_rails.py), without building every candidate's scaled law.
 
 Accuracy (tested in tests/test_table.py, loads 30 to 130 kN, both modes):
 
@@ -63,11 +63,12 @@ import heapq
 import json
 import math
 from collections import OrderedDict
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
+from . import accel
 from .errors import InputError, NoContactError, TableFileError, TableMismatchError
 from .geometry import RigidContact
 from .load_sharing import ForceLaw, LoadShare, share_load, shared_contact
@@ -76,9 +77,11 @@ from .model_identity import identity_differences, model_identity
 from .solution import ContactResult, Solution, contact_state
 from .rolling.creepage import motion_of
 from .table_creep import CreepPatches, blended_rolling
-from .table_rails import RailTable, TableCell, interpolated_gap, rail_result, rail_row
+from .table_rails import TableCell, interpolated_gap, rail_result, rail_row
 from .validation import check_real
 
+#: the compiled table step, also the rule of a candidate's patch summary (imported on first use)
+_cell_kernels = accel.lazy_module(".table_cell_kernels", __package__)
 TABLE_FORMAT = "turnout-contact-table/5"   # 5: the opposite wheel's rolling radius per node
 RAILS = ("stock", "switch")
 #: most nodes of a built table (a few kB each: 250,000 is near 1 GB; a whole panel at
@@ -87,10 +90,9 @@ MAX_TABLE_NODES = 250_000
 #: nodes a table keeps ready (a lazy table: computed; a loaded one: decoded), least
 #: recently used first out: measured about 150 kB a node filled along a run, about 220 kB
 #: with its creep patches (its candidates keep their ANALYN model, the opposite wheel's laws
-#: and the patch strips), so up to about 110 MB, and about 85 kB more with its rail tables
-#: (table_rails, the static steps'); a run's cells need a few nodes each
+#: and the patch strips), so up to about 110 MB; a run's cells need a few nodes each
 NODE_CACHE_SIZE = 512
-#: cells a table keeps gathered for its steps (table_rails.TableCell: their nodes' tables, a few kB)
+#: cells a table keeps gathered for its steps (table_rails.TableCell: their nodes' candidates' arrays, a few kB)
 CELL_CACHE_SIZE = 16
 #: normal approaches (mm) from which each candidate's max pressure and area are tabulated
 #: (ANALYN costs about 1 ms each without numba); below the first the patch is a Hertz
@@ -135,11 +137,12 @@ class TabulatedLaw(ForceLaw):
     """A candidate's force law and patch summary from table data (no ANALYN model behind it,
     or one kept only until its patch summary is tabulated far enough)."""
 
-    __slots__ = ("_log_patch", "_source", "_patch_build", "creep_patches")
+    __slots__ = ("_log_patch", "_source", "_patch_build", "creep_patches", "_patch_rows")
 
     def __init__(self, candidate, approach_mm, force23, log_patch=None, source: ForceLaw | None = None):
         super().__init__(candidate, approach_mm=approach_mm, force23=force23)
         self._log_patch, self._source = log_patch, source
+        self._patch_rows = None     # _log_patch as the compiled patch_at reads it
         self._patch_build = None if log_patch is not None else _PatchTable(source)
         #: the patch strips for the creep forces (a lazy table's candidates: drawn from the
         #: source law on first use); None for a loaded table's (its file holds no patches)
@@ -161,37 +164,30 @@ class TabulatedLaw(ForceLaw):
         if build is None:
             return 0.0, math.inf
         covered = build.cover(lo_mm, hi_mm)
-        self._log_patch = build.table()
+        self._log_patch, self._patch_rows = build.table(), None
         if covered == (0.0, math.inf):
             self._patch_build = None    # complete: the source law's ANALYN model is no longer needed here
         return covered
 
+    def held_patch(self):
+        """``(lo_mm, hi_mm, table)``: the approaches between which the patch summary is tabulated
+        now (0 and inf: all of it; 0 and 0: nowhere yet; nothing is tabulated here) and that
+        table, a (3, n) float64 array (log approach, log max pressure, log area; None before any)."""
+        build = self._patch_build
+        lo, hi = (0.0, math.inf) if build is None else build.covered()
+        if self._log_patch is None:
+            return 0.0, 0.0, None
+        if self._patch_rows is None:
+            self._patch_rows = np.ascontiguousarray(np.asarray(self._log_patch, dtype=float))
+        return lo, hi, self._patch_rows
+
     def patch_summary(self, delta_n: float) -> tuple[float, float]:
         """``(max_pressure_MPa, area_mm2)`` interpolated log-log in the approach; below the
         first tabulated approach scaled as ``delta^1/2`` and ``delta``, above the last the
-        last segment extended."""
+        last segment extended (``table_cell_kernels.patch_at``, the rule the table's steps use)."""
         self.cover_patch(delta_n, delta_n)
-        xs, lp, la = self._log_patch
-        x = math.log(delta_n)
-        if x <= xs[0]:
-            dx = x - xs[0]
-            return math.exp(lp[0] + 0.5 * dx), math.exp(la[0] + dx)
-        k = min(bisect.bisect_right(xs, x), len(xs) - 1)
-        f = (x - xs[k - 1]) / (xs[k] - xs[k - 1])
-        return (math.exp(lp[k - 1] + f * (lp[k] - lp[k - 1])), math.exp(la[k - 1] + f * (la[k] - la[k - 1])))
-
-    def patch_summaries(self, delta_n: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """:meth:`patch_summary` at an array of approaches > 0."""
-        self.cover_patch(float(np.min(delta_n)), float(np.max(delta_n)))
-        xs, lp, la = (np.asarray(v, dtype=float) for v in self._log_patch)
-        x = np.log(delta_n)
-        out = []
-        for y, hertz in ((lp, 0.5), (la, 1.0)):
-            v = np.interp(x, xs, y)
-            last = (y[-1] - y[-2]) / (xs[-1] - xs[-2])
-            v = np.where(x > xs[-1], y[-2] + (x - xs[-2]) * last, v)
-            out.append(np.exp(np.where(x <= xs[0], y[0] + hertz * (x - xs[0]), v)))
-        return out[0], out[1]
+        _, _, rows = self.held_patch()
+        return _cell_kernels().patch_at(rows, 0, rows.shape[1], float(delta_n))
 
     def patch(self, delta_n: float):
         """A table keeps no patches (None); the exact solve draws them."""
@@ -215,20 +211,6 @@ class _Node:
     rail_gap: dict | None = None                       # rail -> smallest candidate gap
     opposite: tuple = ()                               # a lazy table's: the opposite wheel's laws (creep steps)
     opposite_patches: tuple = ()                       # ... and their CreepPatches
-    #: its rails against their closures (table_rails.RailTable), made on first use
-    rails: dict = field(default_factory=dict, compare=False, repr=False)
-
-    def rail_table(self, rail: str, complete_to_mm: float | None = None, complete_from_mm: float = 0.0) -> RailTable:
-        """The RailTable of ``rail``, complete (patch summaries) between those closures (None:
-        as it is, or at first without patch summaries)."""
-        t = self.rails.get(rail)
-        if t is None:
-            t = RailTable.of([lw for lw in self.laws if lw.candidate.rail == rail], complete_to_mm or 0.0,
-                             complete_from_mm)
-        elif complete_to_mm is not None:
-            t = t.upto(complete_to_mm, complete_from_mm)
-        self.rails[rail] = t
-        return t
 
 
 class ContactTable:
@@ -601,8 +583,15 @@ class _PatchTable:
             _, a, m, b = heapq.heappop(heap)
             self._split(a, m, heap)
             self._split(m, b, heap)
+        return self.covered()
+
+    def covered(self) -> tuple[float, float]:
+        """The approaches between which the table holds (0 and inf at its ends; 0 and 0: nowhere yet)."""
+        if self._steps is None:
+            return 0.0, 0.0
+        k0, k1 = self._steps.start, self._steps.stop
         return (0.0 if k0 == 0 else float(PATCH_APPROACH_MM[k0]),
-                math.inf if k1 == last + 1 else float(PATCH_APPROACH_MM[k1]))
+                math.inf if k1 == len(_LOG_PATCH_APPROACH) - 1 else float(PATCH_APPROACH_MM[k1]))
 
     def table(self):
         pts = self._pts

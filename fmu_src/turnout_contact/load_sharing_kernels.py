@@ -61,6 +61,10 @@ def _normal(a, f, start, size, d):
     return f23 ** 1.5 if f23 > 0.0 else 0.0
 
 
+#: a force law's normal force at one approach, as the contact table's cell kernels read it
+normal_at = _normal
+
+
 @kernel
 def _law_normal(info, i, a, f, x):
     """``(N, cos)`` of law i at closure ``x - gap`` (``vertical_force_scalar`` is ``cos * N``)."""

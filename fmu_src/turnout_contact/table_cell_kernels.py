@@ -1,0 +1,216 @@
+"""A table cell's step, compiled (``accel.kernel``; their plain Python form without numba): the
+load sharing on the corner nodes' weighted rail forces (:func:`cell_share`), the blended rail
+rows at its solution (:func:`cell_row`) and a candidate's tabulated patch summary
+(:func:`patch_at`, also ``TabulatedLaw.patch_summary``'s rule). ``table_rails.TableCell`` gathers
+the arrays and holds the rules' description.
+
+Data layout (all float64, C order): ``cand`` one row per candidate of the cell's nodes (node by
+node, each node's laws in their order), columns ``NODE`` to ``X_OFFSET``; ``a`` and ``f`` the
+candidates' force laws (approach, N^(2/3)) concatenated, candidate i's ``[START, START + SIZE)``;
+``patch`` (3, n) their held log patch tables (log approach, log max pressure, log area)
+concatenated, ``[PSTART, PSTART + PSIZE)``, held between the approaches ``LO_COV`` and ``HI_COV``
+(the closures ``C_FROM`` to ``C_TO``); ``grid`` ``table_rails.CLOSURE_GRID_MM``.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .accel import kernel
+from .load_sharing_kernels import normal_at
+from .profiles.interpolant_kernels import insertion_index
+from .table_rails import ROOT_MAX_ITER, ROOT_REL_TOL
+
+(NODE, RAIL, ONSET, COS, SIN, START, SIZE, PSTART, PSIZE, LO_COV, HI_COV, C_FROM, C_TO,
+ Y_RAIL, Z_RAIL, Y_WHEEL, RADIUS, ANGLE, X_OFFSET) = range(19)
+N_COLUMNS = 19
+#: cell_row's statuses: the row is written; a candidate touching in the row's grid step has its
+#: patch summary not tabulated there yet (the caller covers the rail's candidates and calls again)
+OK, NEED = 0, 1
+
+
+@kernel
+def patch_at(patch, start, size, dn):
+    """``(max_pressure_MPa, area_mm2)`` at normal approach ``dn`` > 0 from a log patch table
+    (``patch[:, start:start + size]``): interpolated log-log, below the first approach scaled as
+    ``dn^1/2`` and ``dn`` (a Hertz ellipse), beyond the last its last segment extended."""
+    x = math.log(dn)
+    x0 = patch[0, start]
+    if x <= x0:
+        dx = x - x0
+        return math.exp(patch[1, start] + 0.5 * dx), math.exp(patch[2, start] + dx)
+    k = start + min(insertion_index(patch[0, start:start + size], x, True), size - 1)
+    fr = (x - patch[0, k - 1]) / (patch[0, k] - patch[0, k - 1])
+    return (math.exp(patch[1, k - 1] + fr * (patch[1, k] - patch[1, k - 1])),
+            math.exp(patch[2, k - 1] + fr * (patch[2, k] - patch[2, k - 1])))
+
+
+@kernel
+def _step(grid, c):
+    """Index j of the grid step [j - 1, j] holding closure ``c`` > 0 (the last one extended)."""
+    return min(insertion_index(grid, c, True), grid.size - 1)
+
+
+@kernel
+def _normal(cand, a, f, i, c):
+    """Candidate i's normal approach and force at its rail's closure ``c``."""
+    dn = max((c - cand[i, ONSET]) * cand[i, COS], 0.0)
+    if dn <= 0.0:
+        return dn, 0.0
+    return dn, max(normal_at(a, f, int(cand[i, START]), int(cand[i, SIZE]), dn), 0.0)
+
+
+@kernel
+def _grid_force(w, cand, a, f, grid, rail, k, memo):
+    """The rail's vertical force at grid closure k: each node's candidates' ``cos * N`` added,
+    weighted with the node's weight and added (each grid closure evaluated once per step)."""
+    v = memo[rail, k]
+    if not math.isnan(v):
+        return v
+    total = 0.0
+    node = -1
+    part = 0.0
+    for i in range(cand.shape[0]):
+        if int(cand[i, RAIL]) != rail:
+            continue
+        n = int(cand[i, NODE])
+        if n != node:
+            if node >= 0:
+                total += w[node] * part
+            node, part = n, 0.0
+        part += cand[i, COS] * _normal(cand, a, f, i, grid[k])[1]
+    if node >= 0:
+        total += w[node] * part
+    memo[rail, k] = total
+    return total
+
+
+@kernel
+def _rail_force(w, cand, a, f, grid, rail, c, memo):
+    """The rail's weighted vertical force at closure ``c`` (mm), linear between grid closures."""
+    if c <= 0.0:
+        return 0.0
+    j = _step(grid, c)
+    lo = _grid_force(w, cand, a, f, grid, rail, j - 1, memo)
+    return lo + (c - grid[j - 1]) / (grid[j] - grid[j - 1]) * (_grid_force(w, cand, a, f, grid, rail, j, memo) - lo)
+
+
+@kernel
+def _total(x, g_st, g_sw, K, w, cand, a, f, grid, memo):
+    """share_load's equation in the stock closure x: ``(load carried, wheel approach d)``."""
+    p = _rail_force(w, cand, a, f, grid, 0, x - g_st, memo)
+    d = x + (p / K if K != 0.0 else 0.0)
+    if d - g_sw > grid[grid.size - 1]:
+        return math.inf, d
+    return p + _rail_force(w, cand, a, f, grid, 1, d - g_sw, memo), d
+
+
+@kernel
+def cell_share(load, K, hint, g_st, g_sw, w, cand, a, f, grid):
+    """The cell's load sharing at ``load`` > 0 N (``K`` the stock rail's point stiffness, 0:
+    relative motion ignored; ``g_st``, ``g_sw`` the rails' gaps above the lower one):
+    ``(found, x, d, j)``, the stock closure x (mm) at which the load carried reaches ``load``,
+    the wheel approach d and the root's grid step j; ``found`` False beyond the grid.
+
+    The load grows with x: the root is bracketed on the grid, galloping from step ``hint`` (the
+    last root: a run's next is near), then found by regula falsi (Illinois) on the load,
+    piecewise linear there, to ROOT_REL_TOL of the load."""
+    memo = np.full((2, grid.size), np.nan)
+    last = grid.size - 1
+    j = min(max(hint, 1), last)
+    step = 1
+    if _total(grid[j], g_st, g_sw, K, w, cand, a, f, grid, memo)[0] - load >= 0.0:
+        lo, hi = j - 1, j
+        while lo > 0 and _total(grid[lo], g_st, g_sw, K, w, cand, a, f, grid, memo)[0] - load >= 0.0:
+            lo, hi, step = max(lo - 2 * step, 0), lo, 2 * step
+    else:
+        lo, hi = j, min(j + 1, last)
+        while _total(grid[hi], g_st, g_sw, K, w, cand, a, f, grid, memo)[0] - load < 0.0:
+            if hi == last:
+                return False, 0.0, 0.0, 0        # beyond the tables (a load no wheel takes)
+            lo, hi, step = hi, min(hi + 2 * step, last), 2 * step
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        if _total(grid[mid], g_st, g_sw, K, w, cand, a, f, grid, memo)[0] - load >= 0.0:
+            hi = mid
+        else:
+            lo = mid
+    j = hi
+    xa, xb = grid[j - 1], grid[j]
+    fa = _total(xa, g_st, g_sw, K, w, cand, a, f, grid, memo)[0] - load
+    fb = _total(xb, g_st, g_sw, K, w, cand, a, f, grid, memo)[0] - load
+    x = xb
+    for _ in range(ROOT_MAX_ITER):
+        x = xb - fb * (xb - xa) / (fb - fa) if math.isfinite(fb) and fb != fa else 0.5 * (xa + xb)
+        fx = _total(x, g_st, g_sw, K, w, cand, a, f, grid, memo)[0] - load
+        if abs(fx) <= ROOT_REL_TOL * load:
+            break
+        if (fx > 0.0) == (fb > 0.0):
+            xb, fb = x, fx
+            fa *= 0.5
+        else:
+            xa, fa = xb, fb
+            xb, fb = x, fx
+    return True, x, _total(x, g_st, g_sw, K, w, cand, a, f, grid, memo)[1], j
+
+
+@kernel
+def cell_row(w, cand, a, f, patch, grid, rail, c, checked, out):
+    """The rail's RAIL_ROW at its closure ``c`` > 0 into ``out``: each node's row at the two grid
+    closures around ``c`` (its candidates' forces, the highest pressure, the areas added, whether
+    it touches, the dominant contact's point, the one with the largest normal force), blended
+    linearly in ``c`` and with the node weights; a candidate's pressure and area only where its
+    patch summary is tabulated. ``(status, j)``, j the grid step of ``c``: NEED (nothing
+    written) when ``checked`` and a candidate touching in that step has its patch summary not
+    tabulated over it."""
+    j = _step(grid, c)
+    c_lo, c_hi = grid[j - 1], grid[j]
+    if checked:
+        for i in range(cand.shape[0]):
+            if (int(cand[i, RAIL]) == rail and cand[i, ONSET] < c_hi
+                    and (c_hi > cand[i, C_TO] or c_lo < cand[i, C_FROM])):
+                return NEED, j
+    out[:] = 0.0
+    fr = (c - c_lo) / (c_hi - c_lo)
+    for side in range(2):
+        ck = c_lo if side == 0 else c_hi
+        frac = 1.0 - fr if side == 0 else fr
+        i = 0
+        m = cand.shape[0]
+        while i < m:
+            node = int(cand[i, NODE])
+            normal = vertical = lateral = p_max = area = 0.0
+            dom = -1
+            dom_n = 0.0
+            dom_dn = 0.0
+            while i < m and int(cand[i, NODE]) == node:
+                if int(cand[i, RAIL]) == rail:
+                    dn, n = _normal(cand, a, f, i, ck)
+                    if n > 0.0:
+                        normal += n
+                        vertical += n * cand[i, COS]
+                        lateral += n * cand[i, SIN]
+                        if cand[i, LO_COV] <= dn <= cand[i, HI_COV]:
+                            p, ar = patch_at(patch, int(cand[i, PSTART]), int(cand[i, PSIZE]), dn)
+                            p_max = max(p_max, p)
+                            area += ar
+                        if dom < 0 or n > dom_n:
+                            dom, dom_n, dom_dn = i, n, dn
+                i += 1
+            if dom >= 0:
+                k = w[node] * frac
+                out[0] += k * normal
+                out[1] += k * vertical
+                out[2] += k * lateral
+                out[3] += k * p_max
+                out[4] += k * area
+                out[5] += k
+                out[6] += k * cand[dom, Y_RAIL]
+                out[7] += k * cand[dom, Z_RAIL]
+                out[8] += k * cand[dom, Y_WHEEL]
+                out[9] += k * cand[dom, RADIUS]
+                out[10] += k * cand[dom, ANGLE]
+                out[11] += k * dom_dn
+                out[12] += k * cand[dom, X_OFFSET]
+    return OK, j
