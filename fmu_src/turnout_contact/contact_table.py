@@ -63,7 +63,7 @@ import heapq
 import json
 import math
 from collections import OrderedDict
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -211,6 +211,8 @@ class _Node:
     rail_gap: dict | None = None                       # rail -> smallest candidate gap
     opposite: tuple = ()                               # a lazy table's: the opposite wheel's laws (creep steps)
     opposite_patches: tuple = ()                       # ... and their CreepPatches
+    #: its candidates as the table's cell steps read them (table_rails.TableCell), made on first use
+    gathered: dict = field(default_factory=dict, compare=False, repr=False)
 
 
 class ContactTable:
@@ -441,12 +443,10 @@ class ContactTable:
                 self._cells.popitem(last=False)
         else:
             self._cells.move_to_end(keys)
-        weights = [w for _, w in keyed]
-        found = cell.solve(weights, load_N, K)
+        found = cell.solve([w for _, w in keyed], load_N, K)
         if found is None:
             return None
-        approach, deflection, contacts = found
-        values = cell.values(weights)
+        approach, deflection, contacts, values = found
         v = {rail: sum(k.vertical_force_N for k in contacts if k.rail == rail) for rail in RAILS}
         state, sw = contact_state(v["stock"], v["switch"], load_N, values[2] <= values[3])
         return _solution(s_m, y_mm, load_N, K, state, sw, LoadShare(approach, deflection, (), load_N),
@@ -454,7 +454,6 @@ class ContactTable:
 
     def _between(self, corners, s_m, y_mm, load_N, K):
         """Interpolated laws, one load sharing; each node's contacts at it, blended."""
-        total = sum(w for w, _ in corners)
         rail_gap = {}
         for rail in RAILS:
             if any(rail in node.rail_gap for _, node in corners):
@@ -483,7 +482,7 @@ class ContactTable:
         results = [loaded_contacts(LoadShare(share.approach_mm, share.stock_deflection_mm, tuple(cs), load_N), load_N)
                    for cs in per_node]
         contacts = tuple(c for rail in RAILS if (c := _blend_rail(rail, corners, results)) is not None)
-        values = _blend_values(corners, total)
+        values = _blend_values(corners)
         v = {rail: sum(c.vertical_force_N for c in contacts if c.rail == rail) for rail in RAILS}
         state, sw = contact_state(v["stock"], v["switch"], load_N, values[2] <= values[3])
         return _solution(s_m, y_mm, load_N, K, state, sw, share, contacts, values), results
@@ -703,16 +702,13 @@ def _blend_rail(rail: str, corners, results) -> ContactResult | None:
     return rail_result(rail, row)
 
 
-def _blend_values(corners, total: float) -> tuple:
-    """NODE_FIELDS blended; a gap infinite at any node (no switch rail there) stays infinite."""
-    out = []
-    for f in range(len(NODE_FIELDS)):
-        vals = [node.values[f] for _, node in corners]
-        if any(math.isinf(v) for v in vals):
-            out.append(math.inf)
-        else:
-            out.append(sum(w * v for (w, _), v in zip(corners, vals)) / total)
-    return tuple(out)
+def _blend_values(corners) -> tuple:
+    """NODE_FIELDS blended; a gap infinite at any node (no switch rail there) stays infinite
+    (``table_cell_kernels.blend_values``, the cell steps' rule)."""
+    out = np.empty(len(NODE_FIELDS))
+    _cell_kernels().blend_values(np.array([w for w, _ in corners], dtype=float),
+                                 np.array([node.values for _, node in corners], dtype=float), out, 0)
+    return tuple(out.tolist())
 
 
 @dataclass(frozen=True)

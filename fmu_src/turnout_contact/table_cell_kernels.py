@@ -1,15 +1,19 @@
-"""A table cell's step, compiled (``accel.kernel``; their plain Python form without numba): the
-load sharing on the corner nodes' weighted rail forces (:func:`cell_share`), the blended rail
-rows at its solution (:func:`cell_row`) and a candidate's tabulated patch summary
-(:func:`patch_at`, also ``TabulatedLaw.patch_summary``'s rule). ``table_rails.TableCell`` gathers
-the arrays and holds the rules' description.
+"""A table cell's step, compiled (``accel.kernel``; their plain Python form without numba):
+:func:`cell_step`, the rails' gaps between the nodes (:func:`interpolated_gap`), the load
+sharing on the corner nodes' weighted rail forces (:func:`cell_share`), the blended rail rows at
+its solution (:func:`cell_row`) and the nodes' rigid values blended (:func:`blend_values`), in
+one call; and a candidate's tabulated patch summary (:func:`patch_at`, also
+``TabulatedLaw.patch_summary``'s rule). ``table_rails.TableCell`` gathers the arrays and holds
+the rules' description.
 
 Data layout (all float64, C order): ``cand`` one row per candidate of the cell's nodes (node by
-node, each node's laws in their order), columns ``NODE`` to ``X_OFFSET``; ``a`` and ``f`` the
+node, each node's laws in their order), columns ``NODE`` to ``X_OFFSET``; ``law`` (2, n) the
 candidates' force laws (approach, N^(2/3)) concatenated, candidate i's ``[START, START + SIZE)``;
 ``patch`` (3, n) their held log patch tables (log approach, log max pressure, log area)
 concatenated, ``[PSTART, PSTART + PSIZE)``, held between the approaches ``LO_COV`` and ``HI_COV``
-(the closures ``C_FROM`` to ``C_TO``); ``grid`` ``table_rails.CLOSURE_GRID_MM``.
+(the closures ``C_FROM`` to ``C_TO``); ``node_data`` one row per node: each rail's nearest
+candidate's gap (NaN where the rail has none), then its rigid values; ``grid``
+``table_rails.CLOSURE_GRID_MM``, ``memo`` (2, grid size) the step's scratch.
 """
 from __future__ import annotations
 
@@ -22,12 +26,50 @@ from .load_sharing_kernels import normal_at
 from .profiles.interpolant_kernels import insertion_index
 from .table_rails import ROOT_MAX_ITER, ROOT_REL_TOL
 
-(NODE, RAIL, ONSET, COS, SIN, START, SIZE, PSTART, PSIZE, LO_COV, HI_COV, C_FROM, C_TO,
+(NODE, START, PSTART, RAIL, ONSET, COS, SIN, SIZE, PSIZE, LO_COV, HI_COV, C_FROM, C_TO,
  Y_RAIL, Z_RAIL, Y_WHEEL, RADIUS, ANGLE, X_OFFSET) = range(19)
 N_COLUMNS = 19
-#: cell_row's statuses: the row is written; a candidate touching in the row's grid step has its
-#: patch summary not tabulated there yet (the caller covers the rail's candidates and calls again)
-OK, NEED = 0, 1
+#: ``node_data``'s columns: the rails' nearest candidates' gaps (NaN where a rail has none), then
+#: the node's rigid values
+NODE_GAPS = 2
+#: cell_step's statuses: solved; a candidate touching in a rail row's grid step has its patch
+#: summary not tabulated there yet (the caller covers the rail's candidates and calls again);
+#: the load is beyond the grid
+OK, NEED, BEYOND = 0, 1, 2
+#: cell_step's ``out``: the stock closure x and wheel approach d (mm), the rails' gaps above the
+#: lower one, then each rail's RAIL_ROW (ROW_SIZE values; all 0 where it does not touch) and the
+#: blended rigid values
+X, D, G_STOCK, G_SWITCH, ROWS = range(5)
+ROW_SIZE = 13
+
+
+@kernel
+def interpolated_gap(w, gaps):
+    """A rail's nearest-candidate gap between nodes: blended with the weights ``w`` over the
+    nodes where the rail has candidates (``gaps`` NaN elsewhere); infinite where it has none."""
+    num = den = 0.0
+    for n in range(w.size):
+        if not math.isnan(gaps[n]):
+            num += w[n] * gaps[n]
+            den += w[n]
+    return num / den if den > 0.0 else math.inf
+
+
+@kernel
+def blend_values(w, values, out, at):
+    """The nodes' rigid values (``values[node]``) blended with the weights ``w`` into
+    ``out[at:]`` (divided by their sum); a value infinite at any node stays infinite."""
+    total = 0.0
+    for n in range(w.size):
+        total += w[n]
+    for k in range(values.shape[1]):
+        v = 0.0
+        inf = False
+        for n in range(w.size):
+            if math.isinf(values[n, k]):
+                inf = True
+            v += w[n] * values[n, k]
+        out[at + k] = math.inf if inf else v / total
 
 
 @kernel
@@ -53,16 +95,16 @@ def _step(grid, c):
 
 
 @kernel
-def _normal(cand, a, f, i, c):
+def _normal(cand, law, i, c):
     """Candidate i's normal approach and force at its rail's closure ``c``."""
     dn = max((c - cand[i, ONSET]) * cand[i, COS], 0.0)
     if dn <= 0.0:
         return dn, 0.0
-    return dn, max(normal_at(a, f, int(cand[i, START]), int(cand[i, SIZE]), dn), 0.0)
+    return dn, max(normal_at(law[0], law[1], int(cand[i, START]), int(cand[i, SIZE]), dn), 0.0)
 
 
 @kernel
-def _grid_force(w, cand, a, f, grid, rail, k, memo):
+def _grid_force(w, cand, law, grid, rail, k, memo):
     """The rail's vertical force at grid closure k: each node's candidates' ``cos * N`` added,
     weighted with the node's weight and added (each grid closure evaluated once per step)."""
     v = memo[rail, k]
@@ -79,7 +121,7 @@ def _grid_force(w, cand, a, f, grid, rail, k, memo):
             if node >= 0:
                 total += w[node] * part
             node, part = n, 0.0
-        part += cand[i, COS] * _normal(cand, a, f, i, grid[k])[1]
+        part += cand[i, COS] * _normal(cand, law, i, grid[k])[1]
     if node >= 0:
         total += w[node] * part
     memo[rail, k] = total
@@ -87,27 +129,27 @@ def _grid_force(w, cand, a, f, grid, rail, k, memo):
 
 
 @kernel
-def _rail_force(w, cand, a, f, grid, rail, c, memo):
+def _rail_force(w, cand, law, grid, rail, c, memo):
     """The rail's weighted vertical force at closure ``c`` (mm), linear between grid closures."""
     if c <= 0.0:
         return 0.0
     j = _step(grid, c)
-    lo = _grid_force(w, cand, a, f, grid, rail, j - 1, memo)
-    return lo + (c - grid[j - 1]) / (grid[j] - grid[j - 1]) * (_grid_force(w, cand, a, f, grid, rail, j, memo) - lo)
+    lo = _grid_force(w, cand, law, grid, rail, j - 1, memo)
+    return lo + (c - grid[j - 1]) / (grid[j] - grid[j - 1]) * (_grid_force(w, cand, law, grid, rail, j, memo) - lo)
 
 
 @kernel
-def _total(x, g_st, g_sw, K, w, cand, a, f, grid, memo):
+def _total(x, g_st, g_sw, K, w, cand, law, grid, memo):
     """share_load's equation in the stock closure x: ``(load carried, wheel approach d)``."""
-    p = _rail_force(w, cand, a, f, grid, 0, x - g_st, memo)
+    p = _rail_force(w, cand, law, grid, 0, x - g_st, memo)
     d = x + (p / K if K != 0.0 else 0.0)
     if d - g_sw > grid[grid.size - 1]:
         return math.inf, d
-    return p + _rail_force(w, cand, a, f, grid, 1, d - g_sw, memo), d
+    return p + _rail_force(w, cand, law, grid, 1, d - g_sw, memo), d
 
 
 @kernel
-def cell_share(load, K, hint, g_st, g_sw, w, cand, a, f, grid):
+def cell_share(load, K, hint, g_st, g_sw, w, cand, law, grid, memo):
     """The cell's load sharing at ``load`` > 0 N (``K`` the stock rail's point stiffness, 0:
     relative motion ignored; ``g_st``, ``g_sw`` the rails' gaps above the lower one):
     ``(found, x, d, j)``, the stock closure x (mm) at which the load carried reaches ``load``,
@@ -116,34 +158,34 @@ def cell_share(load, K, hint, g_st, g_sw, w, cand, a, f, grid):
     The load grows with x: the root is bracketed on the grid, galloping from step ``hint`` (the
     last root: a run's next is near), then found by regula falsi (Illinois) on the load,
     piecewise linear there, to ROOT_REL_TOL of the load."""
-    memo = np.full((2, grid.size), np.nan)
+    memo[:, :] = np.nan
     last = grid.size - 1
     j = min(max(hint, 1), last)
     step = 1
-    if _total(grid[j], g_st, g_sw, K, w, cand, a, f, grid, memo)[0] - load >= 0.0:
+    if _total(grid[j], g_st, g_sw, K, w, cand, law, grid, memo)[0] - load >= 0.0:
         lo, hi = j - 1, j
-        while lo > 0 and _total(grid[lo], g_st, g_sw, K, w, cand, a, f, grid, memo)[0] - load >= 0.0:
+        while lo > 0 and _total(grid[lo], g_st, g_sw, K, w, cand, law, grid, memo)[0] - load >= 0.0:
             lo, hi, step = max(lo - 2 * step, 0), lo, 2 * step
     else:
         lo, hi = j, min(j + 1, last)
-        while _total(grid[hi], g_st, g_sw, K, w, cand, a, f, grid, memo)[0] - load < 0.0:
+        while _total(grid[hi], g_st, g_sw, K, w, cand, law, grid, memo)[0] - load < 0.0:
             if hi == last:
                 return False, 0.0, 0.0, 0        # beyond the tables (a load no wheel takes)
             lo, hi, step = hi, min(hi + 2 * step, last), 2 * step
     while hi - lo > 1:
         mid = (lo + hi) // 2
-        if _total(grid[mid], g_st, g_sw, K, w, cand, a, f, grid, memo)[0] - load >= 0.0:
+        if _total(grid[mid], g_st, g_sw, K, w, cand, law, grid, memo)[0] - load >= 0.0:
             hi = mid
         else:
             lo = mid
     j = hi
     xa, xb = grid[j - 1], grid[j]
-    fa = _total(xa, g_st, g_sw, K, w, cand, a, f, grid, memo)[0] - load
-    fb = _total(xb, g_st, g_sw, K, w, cand, a, f, grid, memo)[0] - load
+    fa = _total(xa, g_st, g_sw, K, w, cand, law, grid, memo)[0] - load
+    fb = _total(xb, g_st, g_sw, K, w, cand, law, grid, memo)[0] - load
     x = xb
     for _ in range(ROOT_MAX_ITER):
         x = xb - fb * (xb - xa) / (fb - fa) if math.isfinite(fb) and fb != fa else 0.5 * (xa + xb)
-        fx = _total(x, g_st, g_sw, K, w, cand, a, f, grid, memo)[0] - load
+        fx = _total(x, g_st, g_sw, K, w, cand, law, grid, memo)[0] - load
         if abs(fx) <= ROOT_REL_TOL * load:
             break
         if (fx > 0.0) == (fb > 0.0):
@@ -152,18 +194,18 @@ def cell_share(load, K, hint, g_st, g_sw, w, cand, a, f, grid):
         else:
             xa, fa = xb, fb
             xb, fb = x, fx
-    return True, x, _total(x, g_st, g_sw, K, w, cand, a, f, grid, memo)[1], j
+    return True, x, _total(x, g_st, g_sw, K, w, cand, law, grid, memo)[1], j
 
 
 @kernel
-def cell_row(w, cand, a, f, patch, grid, rail, c, checked, out):
-    """The rail's RAIL_ROW at its closure ``c`` > 0 into ``out``: each node's row at the two grid
-    closures around ``c`` (its candidates' forces, the highest pressure, the areas added, whether
-    it touches, the dominant contact's point, the one with the largest normal force), blended
-    linearly in ``c`` and with the node weights; a candidate's pressure and area only where its
-    patch summary is tabulated. ``(status, j)``, j the grid step of ``c``: NEED (nothing
-    written) when ``checked`` and a candidate touching in that step has its patch summary not
-    tabulated over it."""
+def cell_row(w, cand, law, patch, grid, rail, c, checked, out, at):
+    """The rail's RAIL_ROW at its closure ``c`` > 0 into ``out[at:at + ROW_SIZE]``: each node's
+    row at the two grid closures around ``c`` (its candidates' forces, the highest pressure, the
+    areas added, whether it touches, the dominant contact's point, the one with the largest
+    normal force), blended linearly in ``c`` and with the node weights; a candidate's pressure
+    and area only where its patch summary is tabulated. ``(status, j)``, j the grid step of
+    ``c``: NEED (nothing written) when ``checked`` and a candidate touching in that step has its
+    patch summary not tabulated over it."""
     j = _step(grid, c)
     c_lo, c_hi = grid[j - 1], grid[j]
     if checked:
@@ -171,22 +213,20 @@ def cell_row(w, cand, a, f, patch, grid, rail, c, checked, out):
             if (int(cand[i, RAIL]) == rail and cand[i, ONSET] < c_hi
                     and (c_hi > cand[i, C_TO] or c_lo < cand[i, C_FROM])):
                 return NEED, j
-    out[:] = 0.0
     fr = (c - c_lo) / (c_hi - c_lo)
+    m = cand.shape[0]
     for side in range(2):
         ck = c_lo if side == 0 else c_hi
         frac = 1.0 - fr if side == 0 else fr
         i = 0
-        m = cand.shape[0]
         while i < m:
             node = int(cand[i, NODE])
             normal = vertical = lateral = p_max = area = 0.0
             dom = -1
-            dom_n = 0.0
-            dom_dn = 0.0
+            dom_n = dom_dn = 0.0
             while i < m and int(cand[i, NODE]) == node:
                 if int(cand[i, RAIL]) == rail:
-                    dn, n = _normal(cand, a, f, i, ck)
+                    dn, n = _normal(cand, law, i, ck)
                     if n > 0.0:
                         normal += n
                         vertical += n * cand[i, COS]
@@ -200,17 +240,45 @@ def cell_row(w, cand, a, f, patch, grid, rail, c, checked, out):
                 i += 1
             if dom >= 0:
                 k = w[node] * frac
-                out[0] += k * normal
-                out[1] += k * vertical
-                out[2] += k * lateral
-                out[3] += k * p_max
-                out[4] += k * area
-                out[5] += k
-                out[6] += k * cand[dom, Y_RAIL]
-                out[7] += k * cand[dom, Z_RAIL]
-                out[8] += k * cand[dom, Y_WHEEL]
-                out[9] += k * cand[dom, RADIUS]
-                out[10] += k * cand[dom, ANGLE]
-                out[11] += k * dom_dn
-                out[12] += k * cand[dom, X_OFFSET]
+                out[at] += k * normal
+                out[at + 1] += k * vertical
+                out[at + 2] += k * lateral
+                out[at + 3] += k * p_max
+                out[at + 4] += k * area
+                out[at + 5] += k
+                out[at + 6] += k * cand[dom, Y_RAIL]
+                out[at + 7] += k * cand[dom, Z_RAIL]
+                out[at + 8] += k * cand[dom, Y_WHEEL]
+                out[at + 9] += k * cand[dom, RADIUS]
+                out[at + 10] += k * cand[dom, ANGLE]
+                out[at + 11] += k * dom_dn
+                out[at + 12] += k * cand[dom, X_OFFSET]
     return OK, j
+
+
+@kernel
+def cell_step(load, K, hint, w, cand, law, patch, node_data, grid, memo, check, out):
+    """One step in the cell at ``load`` > 0 N (``K`` the stock rail's point stiffness, 0:
+    relative motion ignored; ``hint`` the grid step to start the root find from) into ``out``
+    (X, D, G_STOCK, G_SWITCH, each rail's row from ROWS, the blended rigid values):
+    ``(status, j, rail)``, j the root's grid step; on NEED the rail (a bit of ``check``, those
+    whose patch coverage is checked) and j its row's grid step."""
+    g_st = interpolated_gap(w, node_data[:, 0])
+    g_sw = interpolated_gap(w, node_data[:, 1])
+    g0 = min(g_st, g_sw)
+    g_st -= g0
+    g_sw -= g0
+    found, x, d, j = cell_share(load, K, hint, g_st, g_sw, w, cand, law, grid, memo)
+    if not found:
+        return BEYOND, 0, -1
+    out[:] = 0.0
+    out[X], out[D], out[G_STOCK], out[G_SWITCH] = x, d, g_st, g_sw
+    for rail in range(2):
+        c = x - g_st if rail == 0 else d - g_sw
+        if c > 0.0:
+            status, k = cell_row(w, cand, law, patch, grid, rail, c, (check >> rail) & 1 == 1, out,
+                                 ROWS + rail * ROW_SIZE)
+            if status == NEED:
+                return NEED, k, rail
+    blend_values(w, node_data[:, NODE_GAPS:], out, ROWS + 2 * ROW_SIZE)
+    return OK, j, -1

@@ -81,63 +81,95 @@ def rail_result(rail: str, row) -> ContactResult | None:
                          max_pressure_MPa=row[3], area_mm2=row[4], x_offset_mm=x_offset)
 
 
+class NodeArrays:
+    """One node's candidates on the rails as the cell step reads them (the rows of its cells'
+    arrays: node 0, law and patch table offsets from 0), gathered once per node (``gathered``)."""
+
+    __slots__ = ("laws", "cand", "law", "patch", "data")
+
+    def __init__(self, node, rails):
+        K = _kernels()
+        laws, rows, parts = [], [], []
+        start = 0
+        for lw in node.laws:
+            c = lw.candidate
+            if c.rail not in rails:
+                continue
+            row = [0.0] * K.N_COLUMNS
+            size = len(lw.approach_mm)
+            row[K.START], row[K.SIZE], row[K.RAIL] = start, size, rails.index(c.rail)
+            row[K.ONSET] = float(c.gap_mm) - node.rail_gap[c.rail]
+            row[K.COS], row[K.SIN] = lw.cos_gamma, math.sin(c.contact_angle_rad)
+            row[K.Y_RAIL:K.X_OFFSET + 1] = (c.y_rail_mm, c.z_rail_mm, c.y_wheel_mm, c.rolling_radius_mm,
+                                             c.contact_angle_rad, c.x_offset_mm)
+            rows.append(row)
+            laws.append(lw)
+            parts.append((lw.approach_mm, lw.force23))
+            start += size
+        self.laws = laws
+        # float64 C arrays whatever the node holds (a table file's may be float32): the compiled
+        # step has one form
+        self.cand = np.array(rows, dtype=float).reshape(-1, K.N_COLUMNS)
+        self.law = np.concatenate(parts, axis=1).astype(float) if parts else np.zeros((2, 0))
+        self.patch = _held_patches(laws, self.cand)
+        self.data = [node.rail_gap.get(r, math.nan) for r in rails] + [float(v) for v in node.values]
+
+    @classmethod
+    def of(cls, node, rails) -> "NodeArrays":
+        got = node.gathered.get(rails)
+        if got is None:
+            got = node.gathered[rails] = cls(node, rails)
+        return got
+
+
+def _held_patches(laws, cand) -> np.ndarray:
+    """The laws' patch summaries as tabulated now, concatenated ((3, n) log table), with their
+    offsets and where they hold (approaches and closures) written into their rows of ``cand``."""
+    K = _kernels()
+    parts, start = [], 0
+    for i, lw in enumerate(laws):
+        lo, hi, table = lw.held_patch()
+        onset, cos = cand[i, K.ONSET], cand[i, K.COS]
+        size = 0 if table is None else table.shape[1]
+        if table is not None:
+            parts.append(table)
+        cand[i, K.PSTART] = start
+        cand[i, K.PSIZE:K.C_TO + 1] = (size, lo, hi, onset + lo / cos * (1.0 + 1e-12) if lo > 0.0 else 0.0,
+                                       onset + hi / cos * (1.0 - 1e-12))
+        start += size
+    return np.concatenate(parts, axis=1) if parts else np.zeros((3, 0))
+
+
 class TableCell:
     """The corner nodes of one table cell, gathered for its steps: their candidates' laws, gaps,
-    points and held patch summaries as the compiled step's arrays (:mod:`.table_cell_kernels`),
-    and the nodes' rigid values. ``nodes`` have ``laws`` (``TabulatedLaw``: ``held_patch`` and
-    ``cover_patch``), ``rail_gap`` (rail -> nearest candidate's gap) and ``values``; ``rails``
-    the stock rail (sinking with its deflection) first."""
+    points and held patch summaries and the nodes' rigid values as the compiled step's arrays
+    (:mod:`.table_cell_kernels`; each node's part gathered once, :class:`NodeArrays`). ``nodes``
+    have ``laws`` (``TabulatedLaw``: ``held_patch`` and ``cover_patch``), ``rail_gap`` (rail ->
+    nearest candidate's gap), ``values`` and ``gathered`` (a dict); ``rails`` the stock rail
+    (sinking with its deflection) first."""
 
-    __slots__ = ("nodes", "rails", "_laws", "_cand", "_a", "_f", "_patch", "_gaps", "_values", "_inf", "_hint",
-                 "_out")
+    __slots__ = ("nodes", "rails", "_laws", "_cand", "_law", "_patch", "_data", "_memo", "_out", "_hint")
 
     def __init__(self, nodes, rails=("stock", "switch"), hint: int | None = None):
         K = _kernels()
         self.nodes, self.rails = tuple(nodes), tuple(rails)
-        laws, rows, a_parts, f_parts = [], [], [], []
-        start = 0
-        for n, node in enumerate(self.nodes):
-            for lw in node.laws:
-                c = lw.candidate
-                if c.rail not in self.rails:
-                    continue
-                size = len(lw.approach_mm)
-                rows.append((n, self.rails.index(c.rail), float(c.gap_mm) - node.rail_gap[c.rail], lw.cos_gamma,
-                             math.sin(c.contact_angle_rad), start, size, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
-                             c.y_rail_mm, c.z_rail_mm, c.y_wheel_mm, c.rolling_radius_mm, c.contact_angle_rad,
-                             c.x_offset_mm))
-                laws.append(lw)
-                a_parts.append(lw.approach_mm)
-                f_parts.append(lw.force23)
-                start += size
-        self._laws = laws
-        self._cand = np.array(rows, dtype=float).reshape(-1, K.N_COLUMNS)
-        # float64 C arrays whatever the laws hold (a table file's may be float32): the compiled
-        # step has one form
-        self._a, self._f = (np.ascontiguousarray(np.concatenate(p) if p else np.zeros(0), dtype=float)
-                            for p in (a_parts, f_parts))
-        self._gather_patches()
-        self._gaps = [[node.rail_gap.get(r) for node in self.nodes] for r in self.rails]
-        self._values = list(zip(*(node.values for node in self.nodes)))     # per value, the nodes'
-        self._inf = [any(math.isinf(v) for v in vs) for vs in self._values]
+        parts = [NodeArrays.of(node, self.rails) for node in self.nodes]
+        self._laws = [lw for p in parts for lw in p.laws]
+        cand = self._cand = np.concatenate([p.cand for p in parts])
+        # each node's rows numbered and offset into the cell's law and patch tables
+        r0 = n_law = n_patch = 0
+        for k, p in enumerate(parts):
+            r1 = r0 + p.cand.shape[0]
+            if k:
+                cand[r0:r1, K.NODE:K.PSTART + 1] += (k, n_law, n_patch)
+            r0, n_law, n_patch = r1, n_law + p.law.shape[1], n_patch + p.patch.shape[1]
+        self._law = np.concatenate([p.law for p in parts], axis=1)
+        self._patch = np.concatenate([p.patch for p in parts], axis=1)
+        self._data = np.array([p.data for p in parts])
+        self._memo = np.empty((2, len(_GRID)))
+        self._out = np.empty(K.ROWS + 2 * K.ROW_SIZE + self._data.shape[1] - K.NODE_GAPS)
         # grid step of the last root (the next is near): a new cell starts from its neighbour's
         self._hint = len(_GRID) // 2 if hint is None else int(hint)
-        self._out = np.zeros(len(RAIL_ROW))
-
-    def _gather_patches(self) -> None:
-        """The candidates' patch summaries as tabulated now, and where they hold (closures)."""
-        K = _kernels()
-        cand, parts, start = self._cand, [], 0
-        for i, lw in enumerate(self._laws):
-            lo, hi, table = lw.held_patch()
-            onset, cos = cand[i, K.ONSET], cand[i, K.COS]
-            size = 0 if table is None else table.shape[1]
-            if table is not None:
-                parts.append(table)
-            cand[i, K.PSTART:K.C_TO + 1] = (start, size, lo, hi, onset + lo / cos * (1.0 + 1e-12) if lo > 0.0 else 0.0,
-                                            onset + hi / cos * (1.0 - 1e-12))
-            start += size
-        self._patch = np.ascontiguousarray(np.concatenate(parts, axis=1) if parts else np.zeros((3, 0)), dtype=float)
 
     def _cover(self, rail: int, j: int) -> None:
         """Tabulate the patch summaries of the rail's candidates touching in grid step j a little
@@ -150,49 +182,46 @@ class TableCell:
             if row[K.RAIL] == rail and onset < c_hi:
                 lw.cover_patch(max(c_lo - onset, 0.0) * cos * (1.0 - _PATCH_MARGIN),
                                (c_hi - onset) * cos * (1.0 + _PATCH_MARGIN))
-        self._gather_patches()
+        self._patch = _held_patches(self._laws, self._cand)
+        for node in self.nodes:         # their next cells gather the patch summaries as they are now
+            node.gathered.pop(self.rails, None)
 
     @property
     def hint(self) -> int:
         return self._hint
 
-    def values(self, weights) -> list[float]:
-        """The nodes' rigid values blended (a value infinite at any node stays infinite)."""
-        total = sum(weights)
-        return [math.inf if inf else sum(w * v for w, v in zip(weights, vs)) / total
-                for vs, inf in zip(self._values, self._inf)]
-
     def solve(self, weights, load_N: float, K: float | None):
         """The law path's load sharing at ``load_N`` > 0 with the corner ``weights`` (summing
         to 1; ``K`` the stock rail's point stiffness, None: relative motion ignored):
-        ``(approach_mm, stock_deflection_mm, contacts)``, one contact per touching rail; None
+        ``(approach_mm, stock_deflection_mm, contacts, values)``, one contact per touching rail
+        and the nodes' rigid values blended (a value infinite at any node stays infinite); None
         for a load beyond the tables."""
         S = _kernels()
-        gaps = [interpolated_gap(weights, gs) for gs in self._gaps]
-        g0 = min(gaps)
-        g_st, g_sw = (g - g0 for g in gaps)
         w = np.array(weights, dtype=float)
-        cand, a, f, out = self._cand, self._a, self._f, self._out
-        found, x, d, j = S.cell_share(float(load_N), float(K) if K else 0.0, self._hint, g_st, g_sw, w, cand, a, f,
-                                      CLOSURE_GRID_MM)
-        if not found:
+        check = 3                       # both rails' patch summaries checked
+        while True:
+            status, j, rail = S.cell_step(float(load_N), float(K) if K else 0.0, self._hint, w, self._cand, self._law,
+                                          self._patch, self._data, CLOSURE_GRID_MM, self._memo, check, self._out)
+            if status != S.NEED:
+                break
+            self._cover(rail, j)        # patch summaries reached now (a lazy table's): tabulated, read again
+            check &= ~(1 << rail)
+        if status == S.BEYOND:
             return None
         self._hint = j
+        out = self._out.tolist()
+        x, d = out[S.X], out[S.D]
         contacts = []
-        for r, (rail, c) in enumerate(zip(self.rails, (x - g_st, d - g_sw))):
-            if c <= 0.0:
-                continue
-            status, j = S.cell_row(w, cand, a, f, self._patch, CLOSURE_GRID_MM, r, c, True, out)
-            if status == S.NEED:          # patch summaries reached now (a lazy table's)
-                self._cover(r, j)
-                S.cell_row(w, cand, a, f, self._patch, CLOSURE_GRID_MM, r, c, False, out)
-            if (res := rail_result(rail, out.tolist())) is not None:
+        for r, rail in enumerate(self.rails):
+            row = out[S.ROWS + r * S.ROW_SIZE:S.ROWS + (r + 1) * S.ROW_SIZE]
+            if (res := rail_result(rail, row)) is not None:
                 contacts.append(res)
-        return d, d - x, tuple(contacts)
+        return d, d - x, tuple(contacts), out[S.ROWS + 2 * S.ROW_SIZE:]
 
 
 def interpolated_gap(weights, gaps) -> float:
     """A rail's nearest-candidate gap between nodes: blended over the nodes where the rail has
-    candidates (``gaps`` None elsewhere); infinite where it has none."""
-    present = [(w, g) for w, g in zip(weights, gaps) if g is not None]
-    return sum(w * g for w, g in present) / sum(w for w, _ in present) if present else math.inf
+    candidates (``gaps`` None elsewhere); infinite where it has none
+    (``table_cell_kernels.interpolated_gap``, the cell steps' rule)."""
+    return _kernels().interpolated_gap(np.array(weights, dtype=float),
+                                       np.array([math.nan if g is None else g for g in gaps], dtype=float))
