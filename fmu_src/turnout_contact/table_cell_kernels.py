@@ -6,14 +6,16 @@ one call; and a candidate's tabulated patch summary (:func:`patch_at`, also
 ``TabulatedLaw.patch_summary``'s rule). ``table_rails.TableCell`` gathers the arrays and holds
 the rules' description.
 
-Data layout (all float64, C order): ``cand`` one row per candidate of the cell's nodes (node by
-node, each node's laws in their order), columns ``NODE`` to ``X_OFFSET``; ``law`` (2, n) the
-candidates' force laws (approach, N^(2/3)) concatenated, candidate i's ``[START, START + SIZE)``;
-``patch`` (3, n) their held log patch tables (log approach, log max pressure, log area)
-concatenated, ``[PSTART, PSTART + PSIZE)``, held between the approaches ``LO_COV`` and ``HI_COV``
-(the closures ``C_FROM`` to ``C_TO``); ``node_data`` one row per node: each rail's nearest
-candidate's gap (NaN where the rail has none), then its rigid values; ``grid``
-``table_rails.CLOSURE_GRID_MM``, ``memo`` (2, grid size) the step's scratch.
+Data layout (float64): ``blob`` the cell's nodes one after the other (a new cell is one
+concatenation of its nodes' parts), node k's from ``data[k, BASE]``: its candidates' rows
+(``data[k, N_CAND]`` of ``N_COLUMNS``: ``RAIL`` to ``X_OFFSET``, each node's laws in their
+order), its force laws (``data[k, N_LAW]`` approaches, then as many N^(2/3); candidate i's
+``[START, START + SIZE)``) and its held log patch tables (``data[k, N_PATCH]`` log approaches,
+then as many log max pressures and log areas; ``[PSTART, PSTART + PSIZE)``, held between the
+approaches ``LO_COV`` and ``HI_COV``, the closures ``C_FROM`` to ``C_TO``). ``data`` one row per
+node: each rail's nearest candidate's gap (NaN where the rail has none), those sizes, then its
+rigid values (from ``VALUES``). ``grid`` ``table_rails.CLOSURE_GRID_MM``, ``memo`` (2, grid
+size) the step's scratch.
 """
 from __future__ import annotations
 
@@ -26,12 +28,10 @@ from .load_sharing_kernels import normal_at
 from .profiles.interpolant_kernels import insertion_index
 from .table_rails import ROOT_MAX_ITER, ROOT_REL_TOL
 
-(NODE, START, PSTART, RAIL, ONSET, COS, SIN, SIZE, PSIZE, LO_COV, HI_COV, C_FROM, C_TO,
- Y_RAIL, Z_RAIL, Y_WHEEL, RADIUS, ANGLE, X_OFFSET) = range(19)
-N_COLUMNS = 19
-#: ``node_data``'s columns: the rails' nearest candidates' gaps (NaN where a rail has none), then
-#: the node's rigid values
-NODE_GAPS = 2
+(RAIL, ONSET, COS, SIN, START, SIZE, PSTART, PSIZE, LO_COV, HI_COV, C_FROM, C_TO,
+ Y_RAIL, Z_RAIL, Y_WHEEL, RADIUS, ANGLE, X_OFFSET) = range(18)
+N_COLUMNS = 18
+GAP_STOCK, GAP_SWITCH, BASE, N_CAND, N_LAW, N_PATCH, VALUES = range(7)
 #: cell_step's statuses: solved; a candidate touching in a rail row's grid step has its patch
 #: summary not tabulated there yet (the caller covers the rail's candidates and calls again);
 #: the load is beyond the grid
@@ -41,6 +41,18 @@ OK, NEED, BEYOND = 0, 1, 2
 #: blended rigid values
 X, D, G_STOCK, G_SWITCH, ROWS = range(5)
 ROW_SIZE = 13
+
+
+@kernel
+def _node(blob, data, k):
+    """Node k's candidate rows, force laws (2, n) and patch tables (3, n) in ``blob``."""
+    at = int(data[k, BASE])
+    n, n_law, n_patch = int(data[k, N_CAND]), int(data[k, N_LAW]), int(data[k, N_PATCH])
+    end = at + n * N_COLUMNS
+    cand = blob[at:end].reshape((n, N_COLUMNS))
+    law = blob[end:end + 2 * n_law].reshape((2, n_law))
+    end += 2 * n_law
+    return cand, law, blob[end:end + 3 * n_patch].reshape((3, n_patch))
 
 
 @kernel
@@ -104,52 +116,46 @@ def _normal(cand, law, i, c):
 
 
 @kernel
-def _grid_force(w, cand, law, grid, rail, k, memo):
+def _grid_force(w, blob, data, grid, rail, k, memo):
     """The rail's vertical force at grid closure k: each node's candidates' ``cos * N`` added,
     weighted with the node's weight and added (each grid closure evaluated once per step)."""
     v = memo[rail, k]
     if not math.isnan(v):
         return v
     total = 0.0
-    node = -1
-    part = 0.0
-    for i in range(cand.shape[0]):
-        if int(cand[i, RAIL]) != rail:
-            continue
-        n = int(cand[i, NODE])
-        if n != node:
-            if node >= 0:
-                total += w[node] * part
-            node, part = n, 0.0
-        part += cand[i, COS] * _normal(cand, law, i, grid[k])[1]
-    if node >= 0:
+    for node in range(w.size):
+        cand, law, _ = _node(blob, data, node)
+        part = 0.0
+        for i in range(cand.shape[0]):
+            if int(cand[i, RAIL]) == rail:
+                part += cand[i, COS] * _normal(cand, law, i, grid[k])[1]
         total += w[node] * part
     memo[rail, k] = total
     return total
 
 
 @kernel
-def _rail_force(w, cand, law, grid, rail, c, memo):
+def _rail_force(w, blob, data, grid, rail, c, memo):
     """The rail's weighted vertical force at closure ``c`` (mm), linear between grid closures."""
     if c <= 0.0:
         return 0.0
     j = _step(grid, c)
-    lo = _grid_force(w, cand, law, grid, rail, j - 1, memo)
-    return lo + (c - grid[j - 1]) / (grid[j] - grid[j - 1]) * (_grid_force(w, cand, law, grid, rail, j, memo) - lo)
+    lo = _grid_force(w, blob, data, grid, rail, j - 1, memo)
+    return lo + (c - grid[j - 1]) / (grid[j] - grid[j - 1]) * (_grid_force(w, blob, data, grid, rail, j, memo) - lo)
 
 
 @kernel
-def _total(x, g_st, g_sw, K, w, cand, law, grid, memo):
+def _total(x, g_st, g_sw, K, w, blob, data, grid, memo):
     """share_load's equation in the stock closure x: ``(load carried, wheel approach d)``."""
-    p = _rail_force(w, cand, law, grid, 0, x - g_st, memo)
+    p = _rail_force(w, blob, data, grid, 0, x - g_st, memo)
     d = x + (p / K if K != 0.0 else 0.0)
     if d - g_sw > grid[grid.size - 1]:
         return math.inf, d
-    return p + _rail_force(w, cand, law, grid, 1, d - g_sw, memo), d
+    return p + _rail_force(w, blob, data, grid, 1, d - g_sw, memo), d
 
 
 @kernel
-def cell_share(load, K, hint, g_st, g_sw, w, cand, law, grid, memo):
+def cell_share(load, K, hint, g_st, g_sw, w, blob, data, grid, memo):
     """The cell's load sharing at ``load`` > 0 N (``K`` the stock rail's point stiffness, 0:
     relative motion ignored; ``g_st``, ``g_sw`` the rails' gaps above the lower one):
     ``(found, x, d, j)``, the stock closure x (mm) at which the load carried reaches ``load``,
@@ -162,30 +168,30 @@ def cell_share(load, K, hint, g_st, g_sw, w, cand, law, grid, memo):
     last = grid.size - 1
     j = min(max(hint, 1), last)
     step = 1
-    if _total(grid[j], g_st, g_sw, K, w, cand, law, grid, memo)[0] - load >= 0.0:
+    if _total(grid[j], g_st, g_sw, K, w, blob, data, grid, memo)[0] - load >= 0.0:
         lo, hi = j - 1, j
-        while lo > 0 and _total(grid[lo], g_st, g_sw, K, w, cand, law, grid, memo)[0] - load >= 0.0:
+        while lo > 0 and _total(grid[lo], g_st, g_sw, K, w, blob, data, grid, memo)[0] - load >= 0.0:
             lo, hi, step = max(lo - 2 * step, 0), lo, 2 * step
     else:
         lo, hi = j, min(j + 1, last)
-        while _total(grid[hi], g_st, g_sw, K, w, cand, law, grid, memo)[0] - load < 0.0:
+        while _total(grid[hi], g_st, g_sw, K, w, blob, data, grid, memo)[0] - load < 0.0:
             if hi == last:
                 return False, 0.0, 0.0, 0        # beyond the tables (a load no wheel takes)
             lo, hi, step = hi, min(hi + 2 * step, last), 2 * step
     while hi - lo > 1:
         mid = (lo + hi) // 2
-        if _total(grid[mid], g_st, g_sw, K, w, cand, law, grid, memo)[0] - load >= 0.0:
+        if _total(grid[mid], g_st, g_sw, K, w, blob, data, grid, memo)[0] - load >= 0.0:
             hi = mid
         else:
             lo = mid
     j = hi
     xa, xb = grid[j - 1], grid[j]
-    fa = _total(xa, g_st, g_sw, K, w, cand, law, grid, memo)[0] - load
-    fb = _total(xb, g_st, g_sw, K, w, cand, law, grid, memo)[0] - load
+    fa = _total(xa, g_st, g_sw, K, w, blob, data, grid, memo)[0] - load
+    fb = _total(xb, g_st, g_sw, K, w, blob, data, grid, memo)[0] - load
     x = xb
     for _ in range(ROOT_MAX_ITER):
         x = xb - fb * (xb - xa) / (fb - fa) if math.isfinite(fb) and fb != fa else 0.5 * (xa + xb)
-        fx = _total(x, g_st, g_sw, K, w, cand, law, grid, memo)[0] - load
+        fx = _total(x, g_st, g_sw, K, w, blob, data, grid, memo)[0] - load
         if abs(fx) <= ROOT_REL_TOL * load:
             break
         if (fx > 0.0) == (fb > 0.0):
@@ -194,11 +200,11 @@ def cell_share(load, K, hint, g_st, g_sw, w, cand, law, grid, memo):
         else:
             xa, fa = xb, fb
             xb, fb = x, fx
-    return True, x, _total(x, g_st, g_sw, K, w, cand, law, grid, memo)[1], j
+    return True, x, _total(x, g_st, g_sw, K, w, blob, data, grid, memo)[1], j
 
 
 @kernel
-def cell_row(w, cand, law, patch, grid, rail, c, checked, out, at):
+def cell_row(w, blob, data, grid, rail, c, checked, out, at):
     """The rail's RAIL_ROW at its closure ``c`` > 0 into ``out[at:at + ROW_SIZE]``: each node's
     row at the two grid closures around ``c`` (its candidates' forces, the highest pressure, the
     areas added, whether it touches, the dominant contact's point, the one with the largest
@@ -209,37 +215,36 @@ def cell_row(w, cand, law, patch, grid, rail, c, checked, out, at):
     j = _step(grid, c)
     c_lo, c_hi = grid[j - 1], grid[j]
     if checked:
-        for i in range(cand.shape[0]):
-            if (int(cand[i, RAIL]) == rail and cand[i, ONSET] < c_hi
-                    and (c_hi > cand[i, C_TO] or c_lo < cand[i, C_FROM])):
-                return NEED, j
+        for node in range(w.size):
+            cand = _node(blob, data, node)[0]
+            for i in range(cand.shape[0]):
+                if (int(cand[i, RAIL]) == rail and cand[i, ONSET] < c_hi
+                        and (c_hi > cand[i, C_TO] or c_lo < cand[i, C_FROM])):
+                    return NEED, j
     fr = (c - c_lo) / (c_hi - c_lo)
-    m = cand.shape[0]
-    for side in range(2):
-        ck = c_lo if side == 0 else c_hi
-        frac = 1.0 - fr if side == 0 else fr
-        i = 0
-        while i < m:
-            node = int(cand[i, NODE])
+    for node in range(w.size):
+        cand, law, patch = _node(blob, data, node)
+        for side in range(2):
+            ck = c_lo if side == 0 else c_hi
             normal = vertical = lateral = p_max = area = 0.0
             dom = -1
             dom_n = dom_dn = 0.0
-            while i < m and int(cand[i, NODE]) == node:
-                if int(cand[i, RAIL]) == rail:
-                    dn, n = _normal(cand, law, i, ck)
-                    if n > 0.0:
-                        normal += n
-                        vertical += n * cand[i, COS]
-                        lateral += n * cand[i, SIN]
-                        if cand[i, LO_COV] <= dn <= cand[i, HI_COV]:
-                            p, ar = patch_at(patch, int(cand[i, PSTART]), int(cand[i, PSIZE]), dn)
-                            p_max = max(p_max, p)
-                            area += ar
-                        if dom < 0 or n > dom_n:
-                            dom, dom_n, dom_dn = i, n, dn
-                i += 1
+            for i in range(cand.shape[0]):
+                if int(cand[i, RAIL]) != rail:
+                    continue
+                dn, n = _normal(cand, law, i, ck)
+                if n > 0.0:
+                    normal += n
+                    vertical += n * cand[i, COS]
+                    lateral += n * cand[i, SIN]
+                    if cand[i, LO_COV] <= dn <= cand[i, HI_COV]:
+                        p, ar = patch_at(patch, int(cand[i, PSTART]), int(cand[i, PSIZE]), dn)
+                        p_max = max(p_max, p)
+                        area += ar
+                    if dom < 0 or n > dom_n:
+                        dom, dom_n, dom_dn = i, n, dn
             if dom >= 0:
-                k = w[node] * frac
+                k = w[node] * (1.0 - fr if side == 0 else fr)
                 out[at] += k * normal
                 out[at + 1] += k * vertical
                 out[at + 2] += k * lateral
@@ -257,18 +262,18 @@ def cell_row(w, cand, law, patch, grid, rail, c, checked, out, at):
 
 
 @kernel
-def cell_step(load, K, hint, w, cand, law, patch, node_data, grid, memo, check, out):
+def cell_step(load, K, hint, w, blob, data, grid, memo, check, out):
     """One step in the cell at ``load`` > 0 N (``K`` the stock rail's point stiffness, 0:
     relative motion ignored; ``hint`` the grid step to start the root find from) into ``out``
     (X, D, G_STOCK, G_SWITCH, each rail's row from ROWS, the blended rigid values):
     ``(status, j, rail)``, j the root's grid step; on NEED the rail (a bit of ``check``, those
     whose patch coverage is checked) and j its row's grid step."""
-    g_st = interpolated_gap(w, node_data[:, 0])
-    g_sw = interpolated_gap(w, node_data[:, 1])
+    g_st = interpolated_gap(w, data[:, GAP_STOCK])
+    g_sw = interpolated_gap(w, data[:, GAP_SWITCH])
     g0 = min(g_st, g_sw)
     g_st -= g0
     g_sw -= g0
-    found, x, d, j = cell_share(load, K, hint, g_st, g_sw, w, cand, law, grid, memo)
+    found, x, d, j = cell_share(load, K, hint, g_st, g_sw, w, blob, data, grid, memo)
     if not found:
         return BEYOND, 0, -1
     out[:] = 0.0
@@ -276,9 +281,8 @@ def cell_step(load, K, hint, w, cand, law, patch, node_data, grid, memo, check, 
     for rail in range(2):
         c = x - g_st if rail == 0 else d - g_sw
         if c > 0.0:
-            status, k = cell_row(w, cand, law, patch, grid, rail, c, (check >> rail) & 1 == 1, out,
-                                 ROWS + rail * ROW_SIZE)
+            status, k = cell_row(w, blob, data, grid, rail, c, (check >> rail) & 1 == 1, out, ROWS + rail * ROW_SIZE)
             if status == NEED:
                 return NEED, k, rail
-    blend_values(w, node_data[:, NODE_GAPS:], out, ROWS + 2 * ROW_SIZE)
+    blend_values(w, data[:, VALUES:], out, ROWS + 2 * ROW_SIZE)
     return OK, j, -1

@@ -82,10 +82,12 @@ def rail_result(rail: str, row) -> ContactResult | None:
 
 
 class NodeArrays:
-    """One node's candidates on the rails as the cell step reads them (the rows of its cells'
-    arrays: node 0, law and patch table offsets from 0), gathered once per node (``gathered``)."""
+    """One node's candidates on the rails as the cell step reads them (``table_cell_kernels``'
+    layout: ``blob`` its part of a cell's, ``data`` its row there, BASE left 0), gathered once
+    per node (``node.gathered``); ``laws`` and ``cand`` (its candidate rows) for covering its
+    patch summaries."""
 
-    __slots__ = ("laws", "cand", "law", "patch", "data")
+    __slots__ = ("laws", "cand", "blob", "data")
 
     def __init__(self, node, rails):
         K = _kernels()
@@ -107,12 +109,13 @@ class NodeArrays:
             parts.append((lw.approach_mm, lw.force23))
             start += size
         self.laws = laws
-        # float64 C arrays whatever the node holds (a table file's may be float32): the compiled
-        # step has one form
         self.cand = np.array(rows, dtype=float).reshape(-1, K.N_COLUMNS)
-        self.law = np.concatenate(parts, axis=1).astype(float) if parts else np.zeros((2, 0))
-        self.patch = _held_patches(laws, self.cand)
-        self.data = [node.rail_gap.get(r, math.nan) for r in rails] + [float(v) for v in node.values]
+        law = np.concatenate(parts, axis=1) if parts else np.zeros((2, 0))
+        patch = _held_patches(laws, self.cand)
+        # float64 whatever the node holds (a table file's may be float32): the compiled step has one form
+        self.blob = np.concatenate((self.cand.ravel(), law.ravel(), patch.ravel())).astype(float, copy=False)
+        self.data = ([node.rail_gap.get(r, math.nan) for r in rails] + [0.0, len(laws), law.shape[1], patch.shape[1]]
+                     + [float(v) for v in node.values])
 
     @classmethod
     def of(cls, node, rails) -> "NodeArrays":
@@ -133,9 +136,8 @@ def _held_patches(laws, cand) -> np.ndarray:
         size = 0 if table is None else table.shape[1]
         if table is not None:
             parts.append(table)
-        cand[i, K.PSTART] = start
-        cand[i, K.PSIZE:K.C_TO + 1] = (size, lo, hi, onset + lo / cos * (1.0 + 1e-12) if lo > 0.0 else 0.0,
-                                       onset + hi / cos * (1.0 - 1e-12))
+        cand[i, K.PSTART:K.C_TO + 1] = (start, size, lo, hi, onset + lo / cos * (1.0 + 1e-12) if lo > 0.0 else 0.0,
+                                        onset + hi / cos * (1.0 - 1e-12))
         start += size
     return np.concatenate(parts, axis=1) if parts else np.zeros((3, 0))
 
@@ -148,28 +150,29 @@ class TableCell:
     nearest candidate's gap), ``values`` and ``gathered`` (a dict); ``rails`` the stock rail
     (sinking with its deflection) first."""
 
-    __slots__ = ("nodes", "rails", "_laws", "_cand", "_law", "_patch", "_data", "_memo", "_out", "_hint")
+    __slots__ = ("nodes", "rails", "_parts", "_blob", "_data", "_memo", "_out", "_hint")
 
     def __init__(self, nodes, rails=("stock", "switch"), hint: int | None = None):
         K = _kernels()
         self.nodes, self.rails = tuple(nodes), tuple(rails)
-        parts = [NodeArrays.of(node, self.rails) for node in self.nodes]
-        self._laws = [lw for p in parts for lw in p.laws]
-        cand = self._cand = np.concatenate([p.cand for p in parts])
-        # each node's rows numbered and offset into the cell's law and patch tables
-        r0 = n_law = n_patch = 0
-        for k, p in enumerate(parts):
-            r1 = r0 + p.cand.shape[0]
-            if k:
-                cand[r0:r1, K.NODE:K.PSTART + 1] += (k, n_law, n_patch)
-            r0, n_law, n_patch = r1, n_law + p.law.shape[1], n_patch + p.patch.shape[1]
-        self._law = np.concatenate([p.law for p in parts], axis=1)
-        self._patch = np.concatenate([p.patch for p in parts], axis=1)
-        self._data = np.array([p.data for p in parts])
+        self._gather()
         self._memo = np.empty((2, len(_GRID)))
-        self._out = np.empty(K.ROWS + 2 * K.ROW_SIZE + self._data.shape[1] - K.NODE_GAPS)
+        self._out = np.empty(K.ROWS + 2 * K.ROW_SIZE + len(self.nodes[0].values))
         # grid step of the last root (the next is near): a new cell starts from its neighbour's
         self._hint = len(_GRID) // 2 if hint is None else int(hint)
+
+    def _gather(self) -> None:
+        """The cell's arrays: its nodes' parts one after the other."""
+        K = _kernels()
+        parts = self._parts = [NodeArrays.of(node, self.rails) for node in self.nodes]
+        rows, at = [], 0
+        for p in parts:
+            row = list(p.data)
+            row[K.BASE] = at
+            rows.append(row)
+            at += p.blob.size
+        self._blob = np.concatenate([p.blob for p in parts])
+        self._data = np.array(rows)
 
     def _cover(self, rail: int, j: int) -> None:
         """Tabulate the patch summaries of the rail's candidates touching in grid step j a little
@@ -177,14 +180,15 @@ class TableCell:
         touch in between from no approach)."""
         K = _kernels()
         c_lo, c_hi = _GRID[j - 1], _GRID[j]
-        for lw, row in zip(self._laws, self._cand):
-            onset, cos = row[K.ONSET], row[K.COS]
-            if row[K.RAIL] == rail and onset < c_hi:
-                lw.cover_patch(max(c_lo - onset, 0.0) * cos * (1.0 - _PATCH_MARGIN),
-                               (c_hi - onset) * cos * (1.0 + _PATCH_MARGIN))
-        self._patch = _held_patches(self._laws, self._cand)
-        for node in self.nodes:         # their next cells gather the patch summaries as they are now
+        for p in self._parts:
+            for lw, row in zip(p.laws, p.cand):
+                onset, cos = row[K.ONSET], row[K.COS]
+                if row[K.RAIL] == rail and onset < c_hi:
+                    lw.cover_patch(max(c_lo - onset, 0.0) * cos * (1.0 - _PATCH_MARGIN),
+                                   (c_hi - onset) * cos * (1.0 + _PATCH_MARGIN))
+        for node in self.nodes:         # the patch summaries as they are now, here and in their next cells
             node.gathered.pop(self.rails, None)
+        self._gather()
 
     @property
     def hint(self) -> int:
@@ -200,8 +204,8 @@ class TableCell:
         w = np.array(weights, dtype=float)
         check = 3                       # both rails' patch summaries checked
         while True:
-            status, j, rail = S.cell_step(float(load_N), float(K) if K else 0.0, self._hint, w, self._cand, self._law,
-                                          self._patch, self._data, CLOSURE_GRID_MM, self._memo, check, self._out)
+            status, j, rail = S.cell_step(float(load_N), float(K) if K else 0.0, self._hint, w, self._blob, self._data,
+                                          CLOSURE_GRID_MM, self._memo, check, self._out)
             if status != S.NEED:
                 break
             self._cover(rail, j)        # patch summaries reached now (a lazy table's): tabulated, read again
