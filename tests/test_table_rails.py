@@ -1,6 +1,7 @@
-"""Table steps between nodes from the nodes' rail tables (table_rails): the law path's
-solution without its per-candidate work, within the table's accuracy of the exact solve
-over the whole panel, off-node, with the wheel load changing from step to step."""
+"""Table steps between nodes from the cell's rails (table_rails, compiled: table_cell_kernels): the
+law path's solution without its per-candidate work, within the table's accuracy of the exact
+solve over the whole panel, off-node, with the wheel load changing from step to step; and what
+the rail tables tabulated over the whole closure grid gave, to rounding."""
 from __future__ import annotations
 
 import math
@@ -56,8 +57,8 @@ def _diff(a, b, q):
 
 
 def test_rail_tables_give_the_law_paths_solution_off_node_over_the_whole_panel(model, table, monkeypatch):
-    """The rail tables solve the law path's equation on its laws, tabulated: the two agree
-    far inside the table's accuracy, everywhere on the panel, loads 20 to 250 kN."""
+    """The cell step solves the law path's equation on its laws, read on the closure grid: the
+    two agree far inside the table's accuracy, everywhere on the panel, loads 20 to 250 kN."""
     points = _points(24, seed=3)
     fast = [table.solve(s, y, q, _K(model, rel)) for s, y, q, rel in points]
     monkeypatch.setattr(ContactTable, "_from_cell", lambda *a, **k: None)   # the law path alone
@@ -69,14 +70,14 @@ def test_rail_tables_give_the_law_paths_solution_off_node_over_the_whole_panel(m
         assert d["share"] < 5e-4 and d["vertical"] < 5e-4 and d["normal_lateral"] < 5e-4, where
         assert d["approach"] < 5e-4 and d["point"] < 1e-6, where
         assert sum(b.rail_total(r).vertical_N for r in RAILS) == pytest.approx(q, rel=1e-8)
-        # max pressure and area: the rail tables' patch summaries, tabulated only over the
+        # max pressure and area: the cell step's patch summaries, tabulated only over the
         # approaches steps reached, are the law path's
         for r in RAILS:
             pa, pb = (_patch_of(sol, r) for sol in (a, b))
             assert pb == pytest.approx(pa, rel=PATCH_REL, abs=1e-9), (where, r)
 
 
-#: rail tables against the law path: max pressure and area (relative; the closure grid's interpolation)
+#: cell steps against the law path: max pressure and area (relative; the closure grid's interpolation)
 PATCH_REL = 2e-3
 
 
@@ -129,19 +130,27 @@ def test_light_and_zero_loads_between_nodes(model, table):
     assert {c.rail for c in tb.contacts} == {c.rail for c in ex.contacts}
 
 
-def test_vectorised_patch_summaries_are_the_scalar_ones(model):
-    """The rail tables read a candidate's max pressure and area through patch_summaries: the
-    same log-log rule as patch_summary, below, inside and beyond the tabulated approaches."""
+def test_patch_summary_reads_its_table_log_log_with_hertzian_ends(model):
+    """A candidate's max pressure and area as the table steps read them (table_cell_kernels.patch_at,
+    through patch_summary): ANALYN's tabulated values at its approaches, the geometric mean at a
+    log-midpoint, below the first approach a Hertz ellipse's scaling (p ~ delta^1/2, area ~
+    delta), beyond the last its last segment extended."""
     c = model.geometry.solve(5.62, 1.85, 0.0).candidates[0]
     lw = ForceLaw.of(c, model.material.E_MPa, model.material.nu)
     law = TabulatedLaw(TableCandidate(**{f: getattr(c, f) for f in CANDIDATE_FIELDS}), lw.approach_mm,
                        lw.force23, source=lw)
-    xs = law.log_patch[0]
-    dn = np.concatenate((np.exp(np.linspace(xs[0] - 3.0, xs[-1] + 1.0, 57)), np.exp(xs)))
-    p, a = law.patch_summaries(dn)
-    for d, pv, av in zip(dn, p, a):
-        ps, as_ = law.patch_summary(float(d))
-        assert pv == pytest.approx(ps, rel=1e-12) and av == pytest.approx(as_, rel=1e-12)
+    xs, lp, la = law.log_patch
+    for x, p, a in zip(xs, lp, la):
+        assert law.patch_summary(math.exp(x)) == pytest.approx((math.exp(p), math.exp(a)), rel=1e-12)
+    for k in (0, len(xs) // 2, len(xs) - 2):
+        mid = law.patch_summary(math.exp(0.5 * (xs[k] + xs[k + 1])))
+        assert mid == pytest.approx((math.exp(0.5 * (lp[k] + lp[k + 1])), math.exp(0.5 * (la[k] + la[k + 1]))),
+                                    rel=1e-12)
+    p0, a0 = law.patch_summary(math.exp(xs[0]))
+    assert law.patch_summary(math.exp(xs[0]) / 100.0) == pytest.approx((p0 / 10.0, a0 / 100.0), rel=1e-12)
+    beyond = law.patch_summary(math.exp(xs[-1] + 1.0))
+    slope = [(v[-1] - v[-2]) / (xs[-1] - xs[-2]) for v in (lp, la)]
+    assert beyond == pytest.approx((math.exp(lp[-1] + slope[0]), math.exp(la[-1] + slope[1])), rel=1e-12)
 
 
 def test_patch_table_built_where_the_steps_reach(model):
@@ -163,9 +172,8 @@ def test_patch_table_built_where_the_steps_reach(model):
             assert n < len(full[0]) / 2
             # the part is the whole table's points between those approaches
             assert part._log_patch[0] == [x for x in full[0] if math.log(lo) - 1e-12 <= x <= math.log(hi) + 1e-12]
-            dn = np.geomspace(lo * (1.0 + 1e-9), hi * (1.0 - 1e-9), 40)
-            for got, want in zip(part.patch_summaries(dn), whole.patch_summaries(dn)):
-                np.testing.assert_allclose(got, want, rtol=1e-14)
+            for d in np.geomspace(lo * (1.0 + 1e-9), hi * (1.0 - 1e-9), 40):
+                assert part.patch_summary(float(d)) == pytest.approx(whole.patch_summary(float(d)), rel=1e-14)
             # the tabulated points are ANALYN's own max pressure and area
             for x, lp, la in zip(*part._log_patch):
                 p, a = ForceLaw.of(c, E, nu).patch_summary(math.exp(x))
@@ -174,3 +182,27 @@ def test_patch_table_built_where_the_steps_reach(model):
             assert part.patch_summary(1e-5) == whole.patch_summary(1e-5)   # below it: extended
             assert part.patch_summary(1.5) == whole.patch_summary(1.5)     # beyond it
             assert part.log_patch == full
+
+
+def test_the_compiled_cell_step_gives_the_rail_table_steps_results():
+    """The cell step compiled (table_cell_kernels: forces at grid closures evaluated on demand,
+    rows only around the root) gives what the rail tables tabulated over the whole closure grid
+    gave (tests/data/table_step_snapshot.npz, written at commit 2959589 by
+    benchmarks/table_step_snapshot.py): a run over a few cells, loads 20 to 250 kN, both
+    relative-motion modes, on a lazy table (patch summaries tabulated as steps reach them) and a
+    saved and loaded one; to rounding."""
+    import importlib.util
+    from pathlib import Path
+    script = Path(__file__).resolve().parents[1] / "benchmarks" / "table_step_snapshot.py"
+    spec = importlib.util.spec_from_file_location("table_step_snapshot", script)
+    tool = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(tool)
+    with np.load(tool.SNAPSHOT) as f:
+        assert tuple(f["fields"]) == tool.FIELDS
+        ref = {name: f[name] for name in ("lazy", "loaded")}
+    new = tool.compute()
+    assert new["lazy"].shape == ref["lazy"].shape == (2 * len(tool.cases()), len(tool.FIELDS))
+    # the run meets both rails' contacts and a state change
+    assert (ref["lazy"][:, tool.FIELDS.index("share")] > 0.0).any() and (ref["lazy"][:, 0] < 1e-9).any()
+    worst = tool.differences(ref, new)
+    assert max(worst.values()) < 1e-9, {k: v for k, v in worst.items() if v >= 1e-9}

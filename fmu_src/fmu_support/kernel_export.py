@@ -194,7 +194,21 @@ def _workload(section_grid: str | None) -> int:
         mode.solve(s_m=s, y_mm=y, load_N=80e3, opposite_wheel=False)
         mode.solve(s_m=s, y_mm=y, load_N=80e3, opposite_wheel=True, **rolling)
         n += 2
-    return n
+    # between nodes: the cell step (table_rails.TableCell) in both relative-motion modes on the
+    # lazy table and on a table file's (ContactTable.load: the FMU's table_file), and the law path
+    # (rolling) that blends the same gaps and values
+    import tempfile
+    from pathlib import Path
+    from turnout_contact.contact_table import ContactTable
+    with tempfile.TemporaryDirectory() as tmp:
+        path = ContactTable.build(model, np.array([5.5, 5.55]), np.array([3.0, 3.1])).save(Path(tmp) / "table.npz")
+        loaded = TableMode(model, ContactTable.load(path, model=model))
+    for table_mode in (mode, loaded):
+        for relative_motion in (True, False):
+            table_mode.solve(s_m=5.52, y_mm=3.04, load_N=80e3, relative_motion=relative_motion, opposite_wheel=False)
+            n += 1
+    mode.solve(s_m=5.52, y_mm=3.04, load_N=60e3, opposite_wheel=True, **rolling)
+    return n + 1
 
 
 class _Recorder:
