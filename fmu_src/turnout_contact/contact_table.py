@@ -446,9 +446,8 @@ class ContactTable:
         found = cell.solve([w for _, w in keyed], load_N, K)
         if found is None:
             return None
-        approach, deflection, contacts, values = found
-        v = {rail: sum(k.vertical_force_N for k in contacts if k.rail == rail) for rail in RAILS}
-        state, sw = contact_state(v["stock"], v["switch"], load_N, values[2] <= values[3])
+        approach, deflection, contacts, values, (v_stock, v_switch) = found
+        state, sw = contact_state(v_stock, v_switch, load_N, values[2] <= values[3])
         return _solution(s_m, y_mm, load_N, K, state, sw, LoadShare(approach, deflection, (), load_N),
                          contacts, values)
 

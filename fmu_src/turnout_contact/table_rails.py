@@ -74,7 +74,7 @@ def rail_result(rail: str, row) -> ContactResult | None:
     touch = row[_TOUCH]
     if touch <= 0.0:
         return None
-    y_rail, z_rail, y_wheel, radius, angle, penetration, x_offset = (v / touch for v in row[_TOUCH + 1:])
+    y_rail, z_rail, y_wheel, radius, angle, penetration, x_offset = [v / touch for v in row[_TOUCH + 1:]]
     return ContactResult(rail=rail, y_rail_mm=y_rail, z_rail_mm=z_rail, y_wheel_mm=y_wheel,
                          rolling_radius_mm=radius, contact_angle_rad=angle, normal_force_N=row[0],
                          vertical_force_N=row[1], lateral_force_N=row[2], penetration_mm=penetration,
@@ -197,9 +197,9 @@ class TableCell:
     def solve(self, weights, load_N: float, K: float | None):
         """The law path's load sharing at ``load_N`` > 0 with the corner ``weights`` (summing
         to 1; ``K`` the stock rail's point stiffness, None: relative motion ignored):
-        ``(approach_mm, stock_deflection_mm, contacts, values)``, one contact per touching rail
-        and the nodes' rigid values blended (a value infinite at any node stays infinite); None
-        for a load beyond the tables."""
+        ``(approach_mm, stock_deflection_mm, contacts, values, vertical_N)``, one contact per
+        touching rail, the nodes' rigid values blended (a value infinite at any node stays
+        infinite) and each rail's vertical force; None for a load beyond the tables."""
         S = _kernels()
         w = np.array(weights, dtype=float)
         check = 3                       # both rails' patch summaries checked
@@ -215,12 +215,13 @@ class TableCell:
         self._hint = j
         out = self._out.tolist()
         x, d = out[S.X], out[S.D]
-        contacts = []
+        contacts, vertical = [], []
         for r, rail in enumerate(self.rails):
             row = out[S.ROWS + r * S.ROW_SIZE:S.ROWS + (r + 1) * S.ROW_SIZE]
+            vertical.append(row[1])
             if (res := rail_result(rail, row)) is not None:
                 contacts.append(res)
-        return d, d - x, tuple(contacts), out[S.ROWS + 2 * S.ROW_SIZE:]
+        return d, d - x, tuple(contacts), out[S.ROWS + 2 * S.ROW_SIZE:], vertical
 
 
 def interpolated_gap(weights, gaps) -> float:
