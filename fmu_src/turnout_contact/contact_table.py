@@ -92,7 +92,7 @@ MAX_TABLE_NODES = 250_000
 #: with its creep patches (its candidates keep their ANALYN model, the opposite wheel's laws
 #: and the patch strips), so up to about 110 MB; a run's cells need a few nodes each
 NODE_CACHE_SIZE = 512
-#: cells a table keeps gathered for its steps (table_rails.TableCell: their nodes' candidates' arrays, a few kB)
+#: cells a table keeps gathered for its steps (table_rails.TableCell: their nodes' candidates' arrays, about 30 kB)
 CELL_CACHE_SIZE = 16
 #: normal approaches (mm) from which each candidate's max pressure and area are tabulated
 #: (ANALYN costs about 1 ms each without numba); below the first the patch is a Hertz

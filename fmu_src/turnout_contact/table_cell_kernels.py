@@ -16,6 +16,10 @@ approaches ``LO_COV`` and ``HI_COV``, the closures ``C_FROM`` to ``C_TO``). ``da
 node: each rail's nearest candidate's gap (NaN where the rail has none), those sizes, then its
 rigid values (from ``VALUES``). ``grid`` ``table_rails.CLOSURE_GRID_MM``, ``memo`` (2, grid
 size) the step's scratch.
+
+The root find's tolerance and iteration limit live in ``table_rails`` and are imported from
+there; numba's on-disk cache is keyed on this file alone (imported constants are frozen into
+the cached code): after changing one, clear ``__pycache__`` (or touch this file).
 """
 from __future__ import annotations
 

@@ -20,9 +20,9 @@ blend as the law path: the two agree to the grid's interpolation (tests/test_tab
 and so the law path's accuracy against the exact solve holds.
 
 A lazy table's candidates have their patch summaries (ANALYN) tabulated only over the
-approaches steps reach: a step whose rows need one beyond is told (``cell_row``'s NEED), the
-rail's candidates touching there are covered (``TabulatedLaw.cover_patch``) and the rows
-read again.
+approaches steps reach: a step whose rows need one beyond is told (``cell_step``'s NEED), the
+rail's candidates touching there are covered (``TabulatedLaw.cover_patch``) and the step
+read again (the root find's path does not depend on patch summaries).
 """
 from __future__ import annotations
 
@@ -36,7 +36,7 @@ from .solution import ContactResult
 #: the compiled step (imported on first use: it imports this module's constants)
 _kernels = accel.lazy_module(".table_cell_kernels", __package__)
 
-#: rail closures (mm) at which each node's rails are tabulated: 0, then geometric from 1e-6 mm
+#: rail closures (mm) at which each node's rails are read: 0, then geometric from 1e-6 mm
 #: (consecutive closures 4 % apart: a Hertzian force interpolated linearly is then within
 #: about 2e-4 of itself, a second contact starting inside a step within about 1e-3 of the
 #: load) to 3 mm (well past any load the solver takes on a wheel: MAX_LOAD_N)
