@@ -145,6 +145,8 @@ def _rail_force(w, blob, data, grid, rail, c, memo):
         return 0.0
     j = _step(grid, c)
     lo = _grid_force(w, blob, data, grid, rail, j - 1, memo)
+    if c == grid[j - 1]:        # on the grid (the bracket's probes): the next closure is not needed
+        return lo
     return lo + (c - grid[j - 1]) / (grid[j] - grid[j - 1]) * (_grid_force(w, blob, data, grid, rail, j, memo) - lo)
 
 
