@@ -48,14 +48,20 @@ ROW_SIZE = 13
 
 
 @kernel
+def _node_laws(blob, data, k):
+    """Node k's candidate rows and force laws (2, n) in ``blob``."""
+    at = int(data[k, BASE])
+    n, n_law = int(data[k, N_CAND]), int(data[k, N_LAW])
+    end = at + n * N_COLUMNS
+    return blob[at:end].reshape((n, N_COLUMNS)), blob[end:end + 2 * n_law].reshape((2, n_law))
+
+
+@kernel
 def _node(blob, data, k):
     """Node k's candidate rows, force laws (2, n) and patch tables (3, n) in ``blob``."""
-    at = int(data[k, BASE])
-    n, n_law, n_patch = int(data[k, N_CAND]), int(data[k, N_LAW]), int(data[k, N_PATCH])
-    end = at + n * N_COLUMNS
-    cand = blob[at:end].reshape((n, N_COLUMNS))
-    law = blob[end:end + 2 * n_law].reshape((2, n_law))
-    end += 2 * n_law
+    cand, law = _node_laws(blob, data, k)
+    end = int(data[k, BASE]) + cand.size + law.size
+    n_patch = int(data[k, N_PATCH])
     return cand, law, blob[end:end + 3 * n_patch].reshape((3, n_patch))
 
 
@@ -128,7 +134,7 @@ def _grid_force(w, blob, data, grid, rail, k, memo):
         return v
     total = 0.0
     for node in range(w.size):
-        cand, law, _ = _node(blob, data, node)
+        cand, law = _node_laws(blob, data, node)
         part = 0.0
         for i in range(cand.shape[0]):
             if int(cand[i, RAIL]) == rail:
@@ -174,30 +180,35 @@ def cell_share(load, K, hint, g_st, g_sw, w, blob, data, grid, memo):
     last = grid.size - 1
     j = min(max(hint, 1), last)
     step = 1
-    if _total(grid[j], g_st, g_sw, K, w, blob, data, grid, memo)[0] - load >= 0.0:
-        lo, hi = j - 1, j
-        while lo > 0 and _total(grid[lo], g_st, g_sw, K, w, blob, data, grid, memo)[0] - load >= 0.0:
-            lo, hi, step = max(lo - 2 * step, 0), lo, 2 * step
+    f_j = _total(grid[j], g_st, g_sw, K, w, blob, data, grid, memo)[0] - load
+    if f_j >= 0.0:
+        lo, hi, f_hi = j - 1, j, f_j
+        f_lo = _total(grid[lo], g_st, g_sw, K, w, blob, data, grid, memo)[0] - load
+        while lo > 0 and f_lo >= 0.0:
+            lo, hi, f_hi, step = max(lo - 2 * step, 0), lo, f_lo, 2 * step
+            f_lo = _total(grid[lo], g_st, g_sw, K, w, blob, data, grid, memo)[0] - load
     else:
-        lo, hi = j, min(j + 1, last)
-        while _total(grid[hi], g_st, g_sw, K, w, blob, data, grid, memo)[0] - load < 0.0:
+        lo, hi, f_lo = j, min(j + 1, last), f_j
+        f_hi = _total(grid[hi], g_st, g_sw, K, w, blob, data, grid, memo)[0] - load
+        while f_hi < 0.0:
             if hi == last:
                 return False, 0.0, 0.0, 0        # beyond the tables (a load no wheel takes)
-            lo, hi, step = hi, min(hi + 2 * step, last), 2 * step
+            lo, f_lo, hi, step = hi, f_hi, min(hi + 2 * step, last), 2 * step
+            f_hi = _total(grid[hi], g_st, g_sw, K, w, blob, data, grid, memo)[0] - load
     while hi - lo > 1:
         mid = (lo + hi) // 2
-        if _total(grid[mid], g_st, g_sw, K, w, blob, data, grid, memo)[0] - load >= 0.0:
-            hi = mid
+        f_mid = _total(grid[mid], g_st, g_sw, K, w, blob, data, grid, memo)[0] - load
+        if f_mid >= 0.0:
+            hi, f_hi = mid, f_mid
         else:
-            lo = mid
+            lo, f_lo = mid, f_mid
     j = hi
-    xa, xb = grid[j - 1], grid[j]
-    fa = _total(xa, g_st, g_sw, K, w, blob, data, grid, memo)[0] - load
-    fb = _total(xb, g_st, g_sw, K, w, blob, data, grid, memo)[0] - load
-    x = xb
+    xa, xb, fa, fb = grid[j - 1], grid[j], f_lo, f_hi
+    x, d = xb, 0.0
     for _ in range(ROOT_MAX_ITER):
         x = xb - fb * (xb - xa) / (fb - fa) if math.isfinite(fb) and fb != fa else 0.5 * (xa + xb)
-        fx = _total(x, g_st, g_sw, K, w, blob, data, grid, memo)[0] - load
+        p, d = _total(x, g_st, g_sw, K, w, blob, data, grid, memo)
+        fx = p - load
         if abs(fx) <= ROOT_REL_TOL * load:
             break
         if (fx > 0.0) == (fb > 0.0):
@@ -206,7 +217,7 @@ def cell_share(load, K, hint, g_st, g_sw, w, blob, data, grid, memo):
         else:
             xa, fa = xb, fb
             xb, fb = x, fx
-    return True, x, _total(x, g_st, g_sw, K, w, blob, data, grid, memo)[1], j
+    return True, x, d, j
 
 
 @kernel
@@ -222,7 +233,7 @@ def cell_row(w, blob, data, grid, rail, c, checked, out, at):
     c_lo, c_hi = grid[j - 1], grid[j]
     if checked:
         for node in range(w.size):
-            cand = _node(blob, data, node)[0]
+            cand = _node_laws(blob, data, node)[0]
             for i in range(cand.shape[0]):
                 if (int(cand[i, RAIL]) == rail and cand[i, ONSET] < c_hi
                         and (c_hi > cand[i, C_TO] or c_lo < cand[i, C_FROM])):
