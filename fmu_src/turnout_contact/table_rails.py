@@ -1,33 +1,42 @@
-"""A contact-table node's rails, each summarised against its closure once: a step between
-nodes then solves its load sharing on a few arrays instead of every candidate's law.
+"""A contact table's step between nodes from the cell's rails, each a function of its closure:
+the law path's solution without building its per-candidate load sharing.
 
 All candidates of one rail at a node close together: by the rail's closure ``c`` (mm,
 measured at its nearest candidate) less their gap above it. So what the table's law path
 (``ContactTable._between``) evaluates per candidate at every step (each node's force laws,
 scaled by its weight, shifted to the interpolated gap of their rail, then each node's
 contacts at the common solution, blended) is, per node and rail, a function of ``c``
-alone. :class:`RailTable` tabulates it at ``CLOSURE_GRID_MM`` (the same grid for every
-node), vectorised over the grid, when the node is filled: the rail's vertical force and
-the row the table blends (forces, highest pressure, area, whether it touches and the
-dominant contact's position; :func:`rail_row`). A step (:func:`solve_cell`) adds the
-corner nodes' weighted vertical forces of each rail, solves the one-unknown load sharing
-of ``share_load`` (stock closure ``x``, the stock rail's deflection ``w = P_stock / K``,
-switch closure ``x + w``) on those two sums, and blends the nodes' rows at the rails'
-closures. Same laws, same load sharing, same blend as the law path: the two agree to the
-grid's interpolation (tests/test_table.py), and so the law path's accuracy against the
-exact solve holds.
+alone, read at the grid closures ``CLOSURE_GRID_MM`` (the same for every node) and linear
+between them: the rail's vertical force and the row the table blends (forces, highest
+pressure, area, whether it touches and the dominant contact's position; :func:`rail_row`).
+A step (:class:`TableCell`, compiled: :mod:`.table_cell_kernels`) adds the corner nodes'
+weighted vertical forces of each rail, solves the one-unknown load sharing of
+``share_load`` (stock closure ``x``, the stock rail's deflection ``w = P_stock / K``, switch
+closure ``x + w``) on those two sums, and blends the nodes' rows at the rails' closures.
+Nothing is tabulated ahead: a grid closure's forces are evaluated from the candidates' laws
+when the root find reaches it, the rows only at the two grid closures around the root, so a
+new cell costs only gathering its candidates' arrays. Same laws, same load sharing, same
+blend as the law path: the two agree to the grid's interpolation (tests/test_table_rails.py),
+and so the law path's accuracy against the exact solve holds.
+
+A lazy table's candidates have their patch summaries (ANALYN) tabulated only over the
+approaches steps reach: a step whose rows need one beyond is told (``cell_step``'s NEED), the
+rail's candidates touching there are covered (``TabulatedLaw.cover_patch``) and the step
+read again (the root find's path does not depend on patch summaries).
 """
 from __future__ import annotations
 
-import bisect
 import math
-from array import array
 
 import numpy as np
 
+from . import accel
 from .solution import ContactResult
 
-#: rail closures (mm) at which each node's rails are tabulated: 0, then geometric from 1e-6 mm
+#: the compiled step (imported on first use: it imports this module's constants)
+_kernels = accel.lazy_module(".table_cell_kernels", __package__)
+
+#: rail closures (mm) at which each node's rails are read: 0, then geometric from 1e-6 mm
 #: (consecutive closures 4 % apart: a Hertzian force interpolated linearly is then within
 #: about 2e-4 of itself, a second contact starting inside a step within about 1e-3 of the
 #: load) to 3 mm (well past any load the solver takes on a wheel: MAX_LOAD_N)
@@ -43,8 +52,8 @@ _TOUCH = RAIL_ROW.index("touch")
 #: the load sharing's residual (fraction of the load) to which a step's closure is refined (share_load: 1e-6)
 ROOT_REL_TOL = 1e-9
 ROOT_MAX_ITER = 30
-#: a rail table asked to hold patch summaries up to a closure has its candidates' patches
-#: tabulated at least this fraction of their approach beyond (cover_patch)
+#: a step reaching a candidate's approaches beyond its tabulated patch summary has it
+#: tabulated at least this fraction of its approach beyond (cover_patch)
 _PATCH_MARGIN = 1e-6
 
 
@@ -65,242 +74,159 @@ def rail_result(rail: str, row) -> ContactResult | None:
     touch = row[_TOUCH]
     if touch <= 0.0:
         return None
-    y_rail, z_rail, y_wheel, radius, angle, penetration, x_offset = (v / touch for v in row[_TOUCH + 1:])
+    y_rail, z_rail, y_wheel, radius, angle, penetration, x_offset = [v / touch for v in row[_TOUCH + 1:]]
     return ContactResult(rail=rail, y_rail_mm=y_rail, z_rail_mm=z_rail, y_wheel_mm=y_wheel,
                          rolling_radius_mm=radius, contact_angle_rad=angle, normal_force_N=row[0],
                          vertical_force_N=row[1], lateral_force_N=row[2], penetration_mm=penetration,
                          max_pressure_MPa=row[3], area_mm2=row[4], x_offset_mm=x_offset)
 
 
-class RailTable:
-    """One rail of one node against its closure (CLOSURE_GRID_MM): ``vertical`` (N; an array
-    of doubles, read element by element in the root find) and ``rows`` (RAIL_ROW per closure).
-    The pressure and area columns hold only between ``complete_from`` and ``complete_to``
-    (mm of closure): the candidates that touch below it, each with its patch summary
-    tabulated (ANALYN) only over the approaches steps have reached (``cover_patch``), as the
-    law path does (:meth:`upto`)."""
+class NodeArrays:
+    """One node's candidates on the rails as the cell step reads them (``table_cell_kernels``'
+    layout: ``blob`` its part of a cell's, ``data`` its row there, BASE left 0), gathered once
+    per node (``node.gathered``); ``laws`` and ``cand`` (its candidate rows) for covering its
+    patch summaries."""
 
-    __slots__ = ("laws", "vertical", "rows", "complete_to", "complete_from")
+    __slots__ = ("laws", "cand", "blob", "data")
 
-    def __init__(self, laws, vertical: array, rows: np.ndarray, complete_to: float, complete_from: float = 0.0):
-        self.laws, self.vertical, self.rows = laws, vertical, rows
-        self.complete_to, self.complete_from = complete_to, complete_from
-
-    def upto(self, c: float, c_from: float = 0.0) -> "RailTable":
-        """This table, or a new one complete at least between grid closures ``c_from`` and ``c``."""
-        if self.complete_from <= c_from and c <= self.complete_to:
-            return self
-        return RailTable.of(self.laws, c, c_from)
+    def __init__(self, node, rails):
+        K = _kernels()
+        laws, rows, parts = [], [], []
+        start = 0
+        for lw in node.laws:
+            c = lw.candidate
+            if c.rail not in rails:
+                continue
+            row = [0.0] * K.N_COLUMNS
+            size = len(lw.approach_mm)
+            row[K.START], row[K.SIZE], row[K.RAIL] = start, size, rails.index(c.rail)
+            row[K.ONSET] = float(c.gap_mm) - node.rail_gap[c.rail]
+            row[K.COS], row[K.SIN] = lw.cos_gamma, math.sin(c.contact_angle_rad)
+            row[K.Y_RAIL:K.X_OFFSET + 1] = (c.y_rail_mm, c.z_rail_mm, c.y_wheel_mm, c.rolling_radius_mm,
+                                             c.contact_angle_rad, c.x_offset_mm)
+            rows.append(row)
+            laws.append(lw)
+            parts.append((lw.approach_mm, lw.force23))
+            start += size
+        self.laws = laws
+        self.cand = np.array(rows, dtype=float).reshape(-1, K.N_COLUMNS)
+        law = np.concatenate(parts, axis=1) if parts else np.zeros((2, 0))
+        patch = _held_patches(laws, self.cand)
+        # float64 whatever the node holds (a table file's may be float32): the compiled step has one form
+        self.blob = np.concatenate((self.cand.ravel(), law.ravel(), patch.ravel())).astype(float, copy=False)
+        self.data = ([node.rail_gap.get(r, math.nan) for r in rails] + [0.0, len(laws), law.shape[1], patch.shape[1]]
+                     + [float(v) for v in node.values])
 
     @classmethod
-    def of(cls, laws, upto_mm: float = 0.0, from_mm: float = 0.0) -> "RailTable":
-        """The rail of these laws (a node's candidates on one rail, with ``cover_patch`` and
-        ``patch_summaries``):
-        each candidate closes by ``c`` less its gap above the nearest one. Only candidates
-        that carry force are the rail's contacts (at ``c = 0``: none); the patch summaries of
-        those that touch at closures up to ``upto_mm``, complete at least from ``from_mm``
-        (``complete_from``; each candidate's tabulated where its approaches there reach)."""
-        c = CLOSURE_GRID_MM
-        n = c.size
-        laws = tuple(laws)
-        if not laws:
-            return cls(laws, array("d", bytes(8 * n)), np.zeros((n, len(RAIL_ROW))), math.inf)
-        g0 = min(float(lw.candidate.gap_mm) for lw in laws)
-        onset = [float(lw.candidate.gap_mm) - g0 for lw in laws]
-        complete_to = min([o for o in onset if o >= upto_mm], default=math.inf)
-        complete_from = 0.0
-        N = np.empty((len(laws), n))
-        dn = np.empty((len(laws), n))
-        for i, lw in enumerate(laws):
-            dn[i] = np.maximum((c - (float(lw.candidate.gap_mm) - g0)) * lw.cos_gamma, 0.0)
-            N[i] = np.where(dn[i] > 0.0, lw.normal_force(dn[i]), 0.0)
-        cos = np.array([lw.cos_gamma for lw in laws])
-        sin = np.array([math.sin(lw.candidate.contact_angle_rad) for lw in laws])
-        P = np.zeros((len(laws), n))
-        A = np.zeros((len(laws), n))
-        for i, lw in enumerate(laws):
-            on = N[i] > 0.0
-            if onset[i] < upto_mm and on.any():
-                # its patch summary tabulated a little past its approaches between from_mm
-                # and upto_mm (the margin keeps those closures inside; one that starts to touch
-                # in between from no approach); the rows hold where it reaches
-                lo = max(from_mm - onset[i], 0.0) * lw.cos_gamma * (1.0 - _PATCH_MARGIN)
-                lo_cov, hi_cov = lw.cover_patch(lo, (upto_mm - onset[i]) * lw.cos_gamma * (1.0 + _PATCH_MARGIN))
-                if math.isfinite(hi_cov):
-                    complete_to = min(complete_to, onset[i] + hi_cov / lw.cos_gamma * (1.0 - 1e-12))
-                    on &= dn[i] <= hi_cov
-                if lo_cov > 0.0:
-                    complete_from = max(complete_from, onset[i] + lo_cov / lw.cos_gamma * (1.0 + 1e-12))
-                    on &= dn[i] >= lo_cov
-                if on.any():
-                    P[i, on], A[i, on] = lw.patch_summaries(dn[i, on])
-        touching = N > 0.0
-        dom = np.argmax(N, axis=0)
-        cols = np.arange(n)
-        any_touch = touching.any(axis=0)
-        rows = np.zeros((n, len(RAIL_ROW)))
-        rows[:, 0] = N.sum(axis=0)
-        rows[:, 1] = (N * cos[:, None]).sum(axis=0)
-        rows[:, 2] = (N * sin[:, None]).sum(axis=0)
-        rows[:, 3] = P.max(axis=0)
-        rows[:, 4] = A.sum(axis=0)
-        rows[:, _TOUCH] = any_touch
-        for k, f in enumerate(POINT_FIELDS):
-            if f == "penetration_mm":
-                v = dn[dom, cols]
-            else:
-                v = np.array([getattr(lw.candidate, f) for lw in laws])[dom]
-            rows[:, _TOUCH + 1 + k] = np.where(any_touch, v, 0.0)
-        return cls(laws, array("d", rows[:, 1].tolist()), rows, complete_to, complete_from)
+    def of(cls, node, rails) -> "NodeArrays":
+        got = node.gathered.get(rails)
+        if got is None:
+            got = node.gathered[rails] = cls(node, rails)
+        return got
+
+
+def _held_patches(laws, cand) -> np.ndarray:
+    """The laws' patch summaries as tabulated now, concatenated ((3, n) log table), with their
+    offsets and where they hold (approaches and closures) written into their rows of ``cand``."""
+    K = _kernels()
+    parts, start = [], 0
+    for i, lw in enumerate(laws):
+        lo, hi, table = lw.held_patch()
+        onset, cos = cand[i, K.ONSET], cand[i, K.COS]
+        size = 0 if table is None else table.shape[1]
+        if table is not None:
+            parts.append(table)
+        cand[i, K.PSTART:K.C_TO + 1] = (start, size, lo, hi, onset + lo / cos * (1.0 + 1e-12) if lo > 0.0 else 0.0,
+                                        onset + hi / cos * (1.0 - 1e-12))
+        start += size
+    return np.concatenate(parts, axis=1) if parts else np.zeros((3, 0))
 
 
 class TableCell:
-    """The corner nodes of one table cell, gathered for its steps: each rail's tables, gaps
-    and rigid values. ``nodes`` have ``rail_table(rail, complete_to_mm)``, ``rail_gap``
-    (rail -> nearest candidate's gap) and ``values``."""
+    """The corner nodes of one table cell, gathered for its steps: their candidates' laws, gaps,
+    points and held patch summaries and the nodes' rigid values as the compiled step's arrays
+    (:mod:`.table_cell_kernels`; each node's part gathered once, :class:`NodeArrays`). ``nodes``
+    have ``laws`` (``TabulatedLaw``: ``held_patch`` and ``cover_patch``), ``rail_gap`` (rail ->
+    nearest candidate's gap), ``values`` and ``gathered`` (a dict); ``rails`` the stock rail
+    (sinking with its deflection) first."""
 
-    __slots__ = ("nodes", "rails", "_tables", "_gaps", "_values", "_inf", "_hint")
+    __slots__ = ("nodes", "rails", "_parts", "_blob", "_data", "_memo", "_out", "_hint")
 
     def __init__(self, nodes, rails=("stock", "switch"), hint: int | None = None):
+        K = _kernels()
         self.nodes, self.rails = tuple(nodes), tuple(rails)
-        self._tables = {rail: [node.rail_table(rail) for node in self.nodes] for rail in self.rails}
-        self._gaps = [[node.rail_gap.get(r) for node in self.nodes] for r in self.rails]
-        self._values = list(zip(*(node.values for node in self.nodes)))     # per value, the nodes'
-        self._inf = [any(math.isinf(v) for v in vs) for vs in self._values]
+        self._gather()
+        self._memo = np.empty((2, len(_GRID)))
+        self._out = np.empty(K.ROWS + 2 * K.ROW_SIZE + len(self.nodes[0].values))
         # grid step of the last root (the next is near): a new cell starts from its neighbour's
-        self._hint = len(_GRID) // 2 if hint is None else hint
+        self._hint = len(_GRID) // 2 if hint is None else int(hint)
+
+    def _gather(self) -> None:
+        """The cell's arrays: its nodes' parts one after the other."""
+        K = _kernels()
+        parts = self._parts = [NodeArrays.of(node, self.rails) for node in self.nodes]
+        rows, at = [], 0
+        for p in parts:
+            row = list(p.data)
+            row[K.BASE] = at
+            rows.append(row)
+            at += p.blob.size
+        self._blob = np.concatenate([p.blob for p in parts])
+        self._data = np.array(rows)
+
+    def _cover(self, rail: int, j: int) -> None:
+        """Tabulate the patch summaries of the rail's candidates touching in grid step j a little
+        past their approaches there (the margin keeps those closures inside; one that starts to
+        touch in between from no approach)."""
+        K = _kernels()
+        c_lo, c_hi = _GRID[j - 1], _GRID[j]
+        for p in self._parts:
+            for lw, row in zip(p.laws, p.cand):
+                onset, cos = row[K.ONSET], row[K.COS]
+                if row[K.RAIL] == rail and onset < c_hi:
+                    lw.cover_patch(max(c_lo - onset, 0.0) * cos * (1.0 - _PATCH_MARGIN),
+                                   (c_hi - onset) * cos * (1.0 + _PATCH_MARGIN))
+        for node in self.nodes:         # the patch summaries as they are now, here and in their next cells
+            node.gathered.pop(self.rails, None)
+        self._gather()
 
     @property
     def hint(self) -> int:
         return self._hint
 
-    def values(self, weights) -> list[float]:
-        """The nodes' rigid values blended (a value infinite at any node stays infinite)."""
-        total = sum(weights)
-        return [math.inf if inf else sum(w * v for w, v in zip(weights, vs)) / total
-                for vs, inf in zip(self._values, self._inf)]
-
     def solve(self, weights, load_N: float, K: float | None):
         """The law path's load sharing at ``load_N`` > 0 with the corner ``weights`` (summing
         to 1; ``K`` the stock rail's point stiffness, None: relative motion ignored):
-        ``(approach_mm, stock_deflection_mm, contacts)``, one contact per touching rail; None
-        for a load beyond the tables."""
-        gaps = [interpolated_gap(weights, gs) for gs in self._gaps]
-        g0 = min(gaps)
-        g_st, g_sw = (g - g0 for g in gaps)
-        stock, switch = (_WeightedForce([t.vertical for t in self._tables[r]], weights) for r in self.rails)
-
-        def total(x):   # share_load's equation in the stock closure x
-            p = stock.at(x - g_st)
-            d = x + (p / K if K else 0.0)
-            if d - g_sw > _GRID[-1]:
-                return math.inf, d
-            return p + switch.at(d - g_sw), d
-
-        found = _root(total, load_N, self._hint)
-        if found is None:
+        ``(approach_mm, stock_deflection_mm, contacts, values, vertical_N)``, one contact per
+        touching rail, the nodes' rigid values blended (a value infinite at any node stays
+        infinite) and each rail's vertical force; None for a load beyond the tables."""
+        S = _kernels()
+        w = np.array(weights, dtype=float)
+        check = 3                       # both rails' patch summaries checked
+        while True:
+            status, j, rail = S.cell_step(float(load_N), float(K) if K else 0.0, self._hint, w, self._blob, self._data,
+                                          CLOSURE_GRID_MM, self._memo, check, self._out)
+            if status != S.NEED:
+                break
+            self._cover(rail, j)        # patch summaries reached now (a lazy table's): tabulated, read again
+            check &= ~(1 << rail)
+        if status == S.BEYOND:
             return None
-        x, d, self._hint = found
-        contacts = []
-        W = np.asarray(weights, dtype=float)
-        for rail, c in zip(self.rails, (x - g_st, d - g_sw)):
-            if c <= 0.0:
-                continue
-            j = _step(c)
-            tables = self._tables[rail]
-            if any(_GRID[j] > t.complete_to or _GRID[j - 1] < t.complete_from for t in tables):
-                # patch summaries reached now
-                tables = self._tables[rail] = [node.rail_table(rail, _GRID[j], _GRID[j - 1]) for node in self.nodes]
-            f = (c - _GRID[j - 1]) / (_GRID[j] - _GRID[j - 1])
-            coef = np.column_stack((W * (1.0 - f), W * f)).ravel()
-            row = (coef @ np.concatenate([t.rows[j - 1:j + 1] for t in tables])).tolist()
-            if (r := rail_result(rail, row)) is not None:
-                contacts.append(r)
-        return d, d - x, tuple(contacts)
+        self._hint = j
+        out = self._out.tolist()
+        x, d = out[S.X], out[S.D]
+        contacts, vertical = [], []
+        for r, rail in enumerate(self.rails):
+            row = out[S.ROWS + r * S.ROW_SIZE:S.ROWS + (r + 1) * S.ROW_SIZE]
+            vertical.append(row[1])
+            if (res := rail_result(rail, row)) is not None:
+                contacts.append(res)
+        return d, d - x, tuple(contacts), out[S.ROWS + 2 * S.ROW_SIZE:], vertical
 
 
 def interpolated_gap(weights, gaps) -> float:
     """A rail's nearest-candidate gap between nodes: blended over the nodes where the rail has
-    candidates (``gaps`` None elsewhere); infinite where it has none."""
-    present = [(w, g) for w, g in zip(weights, gaps) if g is not None]
-    return sum(w * g for w, g in present) / sum(w for w, _ in present) if present else math.inf
-
-
-def _step(c: float) -> int:
-    """Index j of the grid step [j - 1, j] holding closure ``c`` > 0 (the last one extended)."""
-    return min(bisect.bisect_right(_GRID, c), len(_GRID) - 1)
-
-
-class _WeightedForce:
-    """The nodes' vertical forces on one rail, weighted and added, at its closure (mm):
-    the sums at grid closures are formed as a step's root find reaches them."""
-
-    __slots__ = ("tables", "weights", "_sums")
-
-    def __init__(self, tables, weights):
-        self.tables, self.weights, self._sums = tables, weights, {}
-
-    def _sum(self, j: int) -> float:
-        v = self._sums.get(j)
-        if v is None:
-            v = self._sums[j] = sum(w * t[j] for w, t in zip(self.weights, self.tables))
-        return v
-
-    def at(self, c: float) -> float:
-        if c <= 0.0:
-            return 0.0
-        j = _step(c)
-        lo = self._sum(j - 1)
-        return lo + (c - _GRID[j - 1]) / (_GRID[j] - _GRID[j - 1]) * (self._sum(j) - lo)
-
-
-def _root(total, load_N: float, hint: int):
-    """``(x, d, j)``: the stock closure ``x`` (mm, above the lower rail's nearest candidate)
-    at which ``total(x) = (load carried, wheel approach d)`` reaches ``load_N``, and its grid
-    step j. The load grows with x: the root is bracketed on the grid, galloping from step
-    ``hint`` (the last root: a run's next is near), then found by regula falsi (Illinois) on
-    the load, piecewise linear there. None beyond the grid."""
-    last = len(_GRID) - 1
-    seen = {}
-
-    def at(k):      # the load carried at grid closure k (each evaluated once)
-        v = seen.get(k)
-        if v is None:
-            v = seen[k] = total(_GRID[k])[0] - load_N
-        return v
-
-    # galloping from the hint to a bracket lo < hi of grid steps, then bisection
-    j = min(max(hint, 1), last)
-    step = 1
-    if at(j) >= 0.0:
-        lo, hi = j - 1, j
-        while lo > 0 and at(lo) >= 0.0:
-            lo, hi, step = max(lo - 2 * step, 0), lo, 2 * step
-    else:
-        lo, hi = j, min(j + 1, last)
-        while at(hi) < 0.0:
-            if hi == last:
-                return None              # beyond the tables (a load no wheel takes)
-            lo, hi, step = hi, min(hi + 2 * step, last), 2 * step
-    while hi - lo > 1:
-        mid = (lo + hi) // 2
-        if at(mid) >= 0.0:
-            hi = mid
-        else:
-            lo = mid
-    j = hi
-    a, b = _GRID[j - 1], _GRID[j]
-    fa, fb = at(j - 1), at(j)
-    x = b
-    for _ in range(ROOT_MAX_ITER):
-        x = b - fb * (b - a) / (fb - fa) if math.isfinite(fb) and fb != fa else 0.5 * (a + b)
-        fx = total(x)[0] - load_N
-        if abs(fx) <= ROOT_REL_TOL * load_N:
-            break
-        if (fx > 0.0) == (fb > 0.0):
-            b, fb = x, fx
-            fa *= 0.5
-        else:
-            a, fa = b, fb
-            b, fb = x, fx
-    return x, total(x)[1], j
+    candidates (``gaps`` None elsewhere); infinite where it has none
+    (``table_cell_kernels.interpolated_gap``, the cell steps' rule)."""
+    return _kernels().interpolated_gap(np.array(weights, dtype=float),
+                                       np.array([math.nan if g is None else g for g in gaps], dtype=float))
