@@ -13,10 +13,8 @@ from turnout_contact import ContactModel, TableFileError
 from turnout_contact import contact_table
 from turnout_contact.contact_table import FILE_DTYPES, TABLE_FORMAT, ContactTable
 
-#: a loaded table against the one it was saved from (float32 force laws and patch logs:
-#: F^(2/3) and the logs rounded to 6e-8 of themselves; measured 2e-8 on share and forces,
-#: 1.3e-6 on area): switch share, forces (of the load), lengths (mm), pressure and area (relative)
-FILE_SHARE, FILE_FORCE, FILE_MM, FILE_PATCH_REL = 1e-7, 1e-7, 1e-7, 1e-5
+from table_file_precision import FILE_FORCE, FILE_MM, FILE_PATCH_REL, FILE_SHARE
+
 FORCES = ("normal_force_N", "vertical_force_N", "lateral_force_N")
 
 

@@ -190,7 +190,9 @@ def test_the_compiled_cell_step_gives_the_rail_table_steps_results():
     gave (tests/data/table_step_snapshot.npz, written at commit 2959589 by
     benchmarks/table_step_snapshot.py): a run over a few cells, loads 20 to 250 kN, both
     relative-motion modes, on a lazy table (patch summaries tabulated as steps reach them) and a
-    saved and loaded one; to rounding."""
+    saved and loaded one; to rounding (the loaded one: to its file's float32 rounding, as the
+    snapshot's was written in format 5, all float64)."""
+    from table_file_precision import FILE_FORCE, FILE_MM, FILE_PATCH_REL, FILE_SHARE
     import importlib.util
     from pathlib import Path
     script = Path(__file__).resolve().parents[1] / "benchmarks" / "table_step_snapshot.py"
@@ -205,4 +207,14 @@ def test_the_compiled_cell_step_gives_the_rail_table_steps_results():
     # the run meets both rails' contacts and a state change
     assert (ref["lazy"][:, tool.FIELDS.index("share")] > 0.0).any() and (ref["lazy"][:, 0] < 1e-9).any()
     worst = tool.differences(ref, new)
-    assert max(worst.values()) < 1e-9, {k: v for k, v in worst.items() if v >= 1e-9}
+    lazy = {k: v for k, v in worst.items() if k.startswith("lazy")}
+    assert max(lazy.values()) < 1e-9, {k: v for k, v in lazy.items() if v >= 1e-9}
+
+    def bound(field):
+        if field.endswith("_N"):
+            return FILE_FORCE
+        if field.endswith(("_MPa", "_mm2")):
+            return FILE_PATCH_REL
+        return FILE_SHARE if field == "share" else FILE_MM
+    loaded = {k: (v, bound(k.split()[1])) for k, v in worst.items() if k.startswith("loaded")}
+    assert all(v < b for v, b in loaded.values()), {k: v for k, (v, b) in loaded.items() if v >= b}
