@@ -94,6 +94,7 @@ from .geometry import RigidContact
 from .load_sharing import ForceLaw, LoadShare, share_load, shared_contact
 from .model import MAX_LOAD_N, loaded_contacts
 from .model_identity import identity_differences, model_identity
+from .records import frozen
 from .solution import ContactResult, Solution, contact_state
 from .rolling.creepage import motion_of
 from .table_creep import CreepPatches, blended_rolling
@@ -461,7 +462,8 @@ class ContactTable:
         contacts = loaded_contacts(share, load_N)
         roll, drop, g_st, g_sw, _ = node.values
         state, sw = contact_state(share.vertical_on("stock"), share.vertical_on("switch"), load_N, g_st <= g_sw)
-        return _solution(s_m, y_mm, load_N, K, state, sw, share, tuple(contacts), node.values), [tuple(contacts)]
+        return (_solution(s_m, y_mm, load_N, K, state, sw, share.approach_mm, share.stock_deflection_mm,
+                          tuple(contacts), node.values), [tuple(contacts)])
 
     def _from_cell(self, keyed, s_m, y_mm, load_N, K) -> Solution | None:
         """The law path's solution (:meth:`_between`) from the cell's rail tables
@@ -483,8 +485,7 @@ class ContactTable:
             return None
         approach, deflection, contacts, values, (v_stock, v_switch) = found
         state, sw = contact_state(v_stock, v_switch, load_N, values[2] <= values[3])
-        return _solution(s_m, y_mm, load_N, K, state, sw, LoadShare(approach, deflection, (), load_N),
-                         contacts, values)
+        return _solution(s_m, y_mm, load_N, K, state, sw, approach, deflection, contacts, values)
 
     def _between(self, corners, s_m, y_mm, load_N, K):
         """Interpolated laws, one load sharing; each node's contacts at it, blended."""
@@ -519,7 +520,8 @@ class ContactTable:
         values = _blend_values(corners)
         v = {rail: sum(c.vertical_force_N for c in contacts if c.rail == rail) for rail in RAILS}
         state, sw = contact_state(v["stock"], v["switch"], load_N, values[2] <= values[3])
-        return _solution(s_m, y_mm, load_N, K, state, sw, share, contacts, values), results
+        return (_solution(s_m, y_mm, load_N, K, state, sw, share.approach_mm, share.stock_deflection_mm, contacts,
+                          values), results)
 
     def _node(self, i: int, j: int) -> _Node:
         """Node (i, j): from the cache, else decoded (dense table) or computed (lazy table)."""
@@ -853,7 +855,7 @@ def _blend_values(corners) -> tuple:
     return tuple(out.tolist())
 
 
-@dataclass(frozen=True)
+@frozen
 class TabulatedRigid(RigidContact):
     """The rigid summary a table keeps: no candidates, the opposite wheel's rolling radius as a number."""
     opposite_radius_mm: float = math.nan
@@ -863,14 +865,14 @@ class TabulatedRigid(RigidContact):
         return self.opposite_radius_mm
 
 
-def _solution(s_m, y_mm, load_N, K, state, sw, share, contacts, values) -> Solution:
+def _solution(s_m, y_mm, load_N, K, state, sw, approach_mm, deflection_mm, contacts, values) -> Solution:
     roll, drop, g_st, g_sw, r_opp = values
-    rigid = TabulatedRigid(s_m=float(s_m), y_mm=float(y_mm), yaw_mrad=0.0, roll_rad=roll, drop_mm=drop,
-                           g_stock_mm=g_st, g_switch_mm=g_sw, candidates=(), opposite=(), opposite_radius_mm=r_opp)
-    return Solution(s_m=float(s_m), y_mm=float(y_mm), yaw_mrad=0.0, load_N=float(load_N),
-                    relative_motion=K is not None, state=state, switch_share=float(sw), roll_rad=roll,
-                    approach_mm=share.approach_mm, stock_deflection_mm=share.stock_deflection_mm,
-                    contacts=contacts, rigid=rigid)
+    s_m, y_mm = float(s_m), float(y_mm)
+    rigid = TabulatedRigid(s_m=s_m, y_mm=y_mm, yaw_mrad=0.0, roll_rad=roll, drop_mm=drop, g_stock_mm=g_st,
+                           g_switch_mm=g_sw, candidates=(), opposite=(), opposite_radius_mm=r_opp)
+    return Solution(s_m=s_m, y_mm=y_mm, yaw_mrad=0.0, load_N=float(load_N), relative_motion=K is not None,
+                    state=state, switch_share=float(sw), roll_rad=roll, approach_mm=approach_mm,
+                    stock_deflection_mm=deflection_mm, contacts=contacts, rigid=rigid)
 
 
 def _rigid_all(model, s, y):

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import json
 import math
-from dataclasses import dataclass, field
+from dataclasses import field
 from functools import cached_property
 from operator import attrgetter
 from typing import TYPE_CHECKING
@@ -18,6 +18,7 @@ import numpy as np
 
 from .contact.patch import ContactPatch
 from .geometry import RigidContact
+from .records import frozen
 
 if TYPE_CHECKING:
     from .load_sharing import ForceLaw
@@ -41,7 +42,7 @@ def contact_state(stock_N: float, switch_N: float, load_N: float, stock_is_prima
     return state, min(max(switch_N / load_N, 0.0), 1.0)
 
 
-@dataclass(frozen=True)
+@frozen
 class ContactResult:
     """One contact that carries load (or the rigid primary point at zero load)."""
 
@@ -108,7 +109,7 @@ def dominant(contacts):
 _normal_force = attrgetter("normal_force_N")
 
 
-@dataclass(frozen=True)
+@frozen
 class RailTotal:
     """Forces summed over the contacts of one rail, and its dominant contact."""
 
@@ -123,7 +124,7 @@ class RailTotal:
         return 0 if self.dominant is None else 1
 
 
-@dataclass(frozen=True)
+@frozen
 class Solution:
     """Static contact solution of one case."""
 
