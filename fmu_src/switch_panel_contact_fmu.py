@@ -236,7 +236,6 @@ _PUBLISHED_ROLLING = (tuple(f"{rail}_{n}" for rail in ("stock", "switch", "oppos
                             for n in ("tangential_force_long", "tangential_force_lat", "spin_moment"))
                       + ("rail_force_x", "rail_force_y", "rail_force_z",
                          "opposite_rail_force_x", "opposite_rail_force_y", "opposite_rail_force_z"))
-_NO_POINT = (0.0,) * len(_POINT_MAP)
 _NO_CREEP = (0.0,) * 9      # the three rails' tangential forces and spin moments
 # solver argument names (as InputError.name) -> FMU parameter
 _PARAM_OF_SOLVER_NAME = {k: n for k, (n, _) in _MODEL_MAP.items()}
@@ -259,6 +258,16 @@ _MODEL_PARAMS = _REAL_PARAMS + ("panel", "wheel_profile", "profile_unit", "solve
                                  "normal_model", "section_grid")
 #: the values of _MODEL_PARAMS, read in one call each step
 _model_params_of = operator.attrgetter(*_MODEL_PARAMS)
+#: ... and of the inputs, in _INPUT_MAP's order
+_inputs_of = operator.attrgetter(*(n for n, _ in _INPUT_MAP.values()))
+#: the variables the rolling keywords come from (_rolling_inputs), read in one call
+_ROLLING_NAMES = ("forward_speed", "wheelset_angular_velocity", "lateral_velocity", "yaw_rate", "friction_coefficient")
+_rolling_of = operator.attrgetter(*_ROLLING_NAMES)
+#: a Solution's dominant contact's values published (_POINT_MAP), read in one call, and their factors to SI
+_point_of = operator.attrgetter(*(attr for _, attr, _ in _POINT_MAP))
+_POINT_FACTORS = tuple(f for _, _, f in _POINT_MAP)
+#: a rail's published values without contacts: zero sums, not in contact, no point, pressure, area
+_NO_RAIL = (0.0, 0.0, 0.0, False) + (0.0,) * len(_POINT_MAP) + (0.0, 0.0)
 
 
 class _BadInput(Exception):
@@ -439,8 +448,8 @@ class SwitchPanelContact(Fmi2Slave):
     # -- one solve ----------------------------------------------------------------------
     def _solver_inputs(self) -> dict:
         kw = {}
-        for k, (n, f) in _INPUT_MAP.items():
-            v = float(getattr(self, n))
+        for (k, (n, f)), v in zip(_INPUT_MAP.items(), _inputs_of(self)):
+            v = float(v)
             if not math.isfinite(v):
                 raise _BadInput(f"input {n} = {v!r} is not finite")
             kw[k] = v * f
@@ -452,8 +461,7 @@ class SwitchPanelContact(Fmi2Slave):
 
     def _rolling_inputs(self) -> dict:
         """The solver's rolling keywords (none at forward_speed 0: the static solve)."""
-        names = ("forward_speed", "wheelset_angular_velocity", "lateral_velocity", "yaw_rate", "friction_coefficient")
-        v = {n: float(getattr(self, n)) for n in names}
+        v = dict(zip(_ROLLING_NAMES, map(float, _rolling_of(self))))
         for n, x in v.items():
             if not math.isfinite(x):
                 raise _BadInput(f"{'parameter' if n == 'friction_coefficient' else 'input'} {n} = {x!r} is not finite")
@@ -493,8 +501,13 @@ class SwitchPanelContact(Fmi2Slave):
         give them, from one list of the rail's contacts."""
         values = [_STATE_CODE[sol.state], float(sol.switch_share)]
         rail_sums = []
+        contacts = sol.contacts
         for rail in ("stock", "switch"):
-            on_rail = [c for c in sol.contacts if c.rail == rail]
+            on_rail = [c for c in contacts if c.rail == rail]
+            if not on_rail:
+                values += _NO_RAIL
+                rail_sums.append(_NO_RAIL[:3])
+                continue
             # the sums from 0 in the contacts' order (as sum()), the first highest pressure (as max())
             normal = vertical = lateral = area = 0
             p_max = None
@@ -506,11 +519,10 @@ class SwitchPanelContact(Fmi2Slave):
                 if p_max is None or c.max_pressure_MPa > p_max:
                     p_max = c.max_pressure_MPa
             sums = (float(normal), float(vertical), float(lateral))
-            dom = dominant(on_rail)
             values += sums
-            values.append(dom is not None)
-            values += _NO_POINT if dom is None else [float(getattr(dom, attr)) * f for _, attr, f in _POINT_MAP]
-            values += (float(0.0 if p_max is None else p_max) * 1e6, float(area) * 1e-6)
+            values.append(True)
+            values += [float(v) * f for v, f in zip(_point_of(dominant(on_rail)), _POINT_FACTORS)]
+            values += (float(p_max) * 1e6, float(area) * 1e-6)
             rail_sums.append(sums)
         values += (float(sol.stock_deflection_mm) * 1e-3, float(sol.approach_mm) * 1e-3, float(sol.roll_rad),
                    _si_or_zero(sol.opposite_rolling_radius_mm), _si_or_zero(sol.rolling_radius_difference_mm))

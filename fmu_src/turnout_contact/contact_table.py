@@ -415,7 +415,8 @@ class ContactTable:
         keyed = [((a, b), wa * wb) for a, wa in ((i, 1.0 - fs), (i + 1, fs))
                  for b, wb in ((j, 1.0 - fy), (j + 1, fy)) if wa * wb > 0.0]
         if motion is None and load_N > 0.0 and len(keyed) > 1:
-            sol = self._from_cell(keyed, s_m, y_mm, load_N, stock_stiffness_N_per_mm)
+            keys, weights = zip(*keyed)
+            sol = self._from_cell(keys, weights, s_m, y_mm, load_N, stock_stiffness_N_per_mm)
             if sol is not None:
                 return sol
         corners = [(w, self._node(*k)) for k, w in keyed]
@@ -465,10 +466,10 @@ class ContactTable:
         return (_solution(s_m, y_mm, load_N, K, state, sw, share.approach_mm, share.stock_deflection_mm,
                           tuple(contacts), node.values), [tuple(contacts)])
 
-    def _from_cell(self, keyed, s_m, y_mm, load_N, K) -> Solution | None:
+    def _from_cell(self, keys: tuple, weights, s_m, y_mm, load_N, K) -> Solution | None:
         """The law path's solution (:meth:`_between`) from the cell's rail tables
-        (table_rails.TableCell); None for a load beyond them or a node without equilibrium."""
-        keys = tuple(k for k, _ in keyed)
+        (table_rails.TableCell) at its corner nodes ``keys`` with their ``weights``; None for a
+        load beyond them or a node without equilibrium."""
         cell = self._cells.get(keys)
         if cell is None:
             nodes = [self._node(*k) for k in keys]
@@ -480,7 +481,7 @@ class ContactTable:
                 self._cells.popitem(last=False)
         else:
             self._cells.move_to_end(keys)
-        found = cell.solve([w for _, w in keyed], load_N, K)
+        found = cell.solve(weights, load_N, K)
         if found is None:
             return None
         approach, deflection, contacts, values, (v_stock, v_switch) = found
@@ -921,9 +922,11 @@ class TableMode:
 
     def solve(self, s_m: float, y_mm: float, load_N: float, yaw_mrad: float = 0.0,
               relative_motion: bool = True, opposite_wheel: bool = True, **rolling) -> tuple[Solution, str | None]:
-        keywords = dict(rolling)
-        friction = keywords.pop("friction", None)
-        motion = motion_of(**keywords)
+        friction, motion = None, None           # a static step (no rolling keywords) has no motion
+        if rolling:
+            keywords = dict(rolling)
+            friction = keywords.pop("friction", None)
+            motion = motion_of(**keywords)
         if yaw_mrad == 0.0:
             for table in self.tables:
                 if table.covers(s_m, y_mm) and (motion is None or table.has_patches):

@@ -215,13 +215,10 @@ class TableCell:
         self._hint = j
         out = self._out.tolist()
         x, d = out[S.X], out[S.D]
-        contacts, vertical = [], []
-        for r, rail in enumerate(self.rails):
-            row = out[S.ROWS + r * S.ROW_SIZE:S.ROWS + (r + 1) * S.ROW_SIZE]
-            vertical.append(row[1])
-            if (res := rail_result(rail, row)) is not None:
-                contacts.append(res)
-        return d, d - x, tuple(contacts), out[S.ROWS + 2 * S.ROW_SIZE:], vertical
+        at, size = S.ROWS, S.ROW_SIZE
+        rows = (out[at:at + size], out[at + size:at + 2 * size])     # the two rails' RAIL_ROWs
+        contacts = tuple(res for rail, row in zip(self.rails, rows) if (res := rail_result(rail, row)) is not None)
+        return d, d - x, contacts, out[at + 2 * size:], [row[1] for row in rows]
 
 
 def interpolated_gap(weights, gaps) -> float:
