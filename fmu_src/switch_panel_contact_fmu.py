@@ -258,11 +258,6 @@ _MODEL_PARAMS = _REAL_PARAMS + ("panel", "wheel_profile", "profile_unit", "solve
                                  "normal_model", "section_grid")
 #: the values of _MODEL_PARAMS, read in one call each step
 _model_params_of = operator.attrgetter(*_MODEL_PARAMS)
-#: ... and of the inputs, in _INPUT_MAP's order
-_inputs_of = operator.attrgetter(*(n for n, _ in _INPUT_MAP.values()))
-#: the variables the rolling keywords come from (_rolling_inputs), read in one call
-_ROLLING_NAMES = ("forward_speed", "wheelset_angular_velocity", "lateral_velocity", "yaw_rate", "friction_coefficient")
-_rolling_of = operator.attrgetter(*_ROLLING_NAMES)
 #: a Solution's dominant contact's values published (_POINT_MAP), read in one call, and their factors to SI
 _point_of = operator.attrgetter(*(attr for _, attr, _ in _POINT_MAP))
 _POINT_FACTORS = tuple(f for _, _, f in _POINT_MAP)
@@ -448,8 +443,8 @@ class SwitchPanelContact(Fmi2Slave):
     # -- one solve ----------------------------------------------------------------------
     def _solver_inputs(self) -> dict:
         kw = {}
-        for (k, (n, f)), v in zip(_INPUT_MAP.items(), _inputs_of(self)):
-            v = float(v)
+        for k, (n, f) in _INPUT_MAP.items():
+            v = float(getattr(self, n))
             if not math.isfinite(v):
                 raise _BadInput(f"input {n} = {v!r} is not finite")
             kw[k] = v * f
@@ -461,7 +456,8 @@ class SwitchPanelContact(Fmi2Slave):
 
     def _rolling_inputs(self) -> dict:
         """The solver's rolling keywords (none at forward_speed 0: the static solve)."""
-        v = dict(zip(_ROLLING_NAMES, map(float, _rolling_of(self))))
+        names = ("forward_speed", "wheelset_angular_velocity", "lateral_velocity", "yaw_rate", "friction_coefficient")
+        v = {n: float(getattr(self, n)) for n in names}
         for n, x in v.items():
             if not math.isfinite(x):
                 raise _BadInput(f"{'parameter' if n == 'friction_coefficient' else 'input'} {n} = {x!r} is not finite")
