@@ -117,3 +117,54 @@ def test_a_file_of_format_5_is_refused_with_the_rebuild_advice(model, table, tmp
             ContactTable.load(old, model=model, shared=shared)
         assert "five.npz" in str(e.value) and "'turnout-contact-table/5'" in str(e.value)
         assert "rebuild it with turnout-contact table" in str(e.value)
+
+
+def _packed(node):
+    from turnout_contact.table_rails import NodeArrays
+    got = NodeArrays(node, contact_table.RAILS)
+    return got.blob, got.data
+
+
+def test_a_loaded_node_is_packed_from_the_file_as_from_its_laws(model, table, saved, monkeypatch):
+    """A loaded table's node packs its cell-step arrays straight from the file's arrays
+    (``node.columns()``); the same packer on its TabulatedLaws (``columns_of_laws``, a lazy
+    table's path) gives them to the bit, and a lazy table's node, its patch summaries tabulated
+    whole, gives the built table's (a table file rounds its laws and patch logs to float32)."""
+    from turnout_contact.table_rails import columns_of_laws
+    monkeypatch.setattr(contact_table, "_MAP_BYTES", 0)     # this small table's arrays mapped too
+    monkeypatch.setattr(contact_table, "_SHARED", type(contact_table._SHARED)())
+    loaded = [ContactTable.load(saved[0], model=model), ContactTable.load(saved[1], model=model, shared=True)]
+    lazy = ContactTable.lazy(model, table.s_grid, table.y_grid)
+    for i, j in ((0, 3), (1, 40), (1, 92), (2, 105)):       # tread, one and two rails, flange
+        for back in loaded:
+            node = back._node(i, j)
+            blob, data = _packed(node)
+            laws_blob, laws_data = _packed(type(node)(ok=True, laws=node.laws, values=node.values,
+                                                       rail_gap=node.rail_gap))
+            assert columns_of_laws(node.laws).rail.size == len(node.laws) > 0
+            assert np.array_equal(blob, laws_blob) and data == laws_data
+        fresh = lazy._node(i, j)
+        for lw in fresh.laws:
+            lw.cover_patch(0.0, math.inf)
+        want_blob, want_data = _packed(table._node(i, j))
+        got_blob, got_data = _packed(fresh)
+        assert got_data == pytest.approx(want_data, rel=1e-12, abs=1e-12)
+        assert got_blob == pytest.approx(want_blob, rel=1e-12, abs=1e-12)
+        # against the file: float32 laws and patch logs
+        assert _packed(loaded[0]._node(i, j))[0] == pytest.approx(want_blob, rel=1e-7, abs=1e-12)
+
+
+def test_a_loaded_tables_step_between_nodes_makes_no_law_objects(model, table, saved, monkeypatch):
+    """An off-node step on a loaded table (the cell step) reads its nodes' file arrays only; the
+    per-candidate TabulatedLaws are made when a step needs the law path (at a node)."""
+    made = []
+    init = contact_table.TabulatedLaw.__init__
+    monkeypatch.setattr(contact_table.TabulatedLaw, "__init__", lambda self, *a, **k: made.append(1) or init(self, *a, **k))
+    back = ContactTable.load(saved[1], model=model)
+    K = model.foundation.point_stiffness_N_per_mm
+    for s, y, q in ((5.63, 3.07, 80e3), (5.67, 9.55, 120e3), (5.61, 0.33, 40e3)):
+        assert_same_within_file_precision(back.solve(s, y, q, K), table.solve(s, y, q, K))
+    assert made == [] and back.nodes_kept == 12
+    at_node = back.solve(5.65, 3.0, 80e3, K)                  # exactly at a node: its laws' own load sharing
+    assert len(made) == len(back._node(1, 40).laws) > 0
+    assert_same_within_file_precision(at_node, table.solve(5.65, 3.0, 80e3, K))

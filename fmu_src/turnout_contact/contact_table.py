@@ -83,7 +83,7 @@ import os
 import struct
 import zipfile
 from collections import OrderedDict
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -97,7 +97,7 @@ from .model_identity import identity_differences, model_identity
 from .solution import ContactResult, Solution, contact_state
 from .rolling.creepage import motion_of
 from .table_creep import CreepPatches, blended_rolling
-from .table_rails import TableCell, interpolated_gap, rail_result, rail_row
+from .table_rails import NodeColumns, TableCell, columns_of_laws, interpolated_gap, rail_result, rail_row
 from .validation import check_real
 
 #: the compiled table step, also the rule of a candidate's patch summary (imported on first use)
@@ -239,16 +239,33 @@ class _Shifted:
         self.rail, self.gap_mm, self.contact_angle_rad = cand.rail, gap_mm, cand.contact_angle_rad
 
 
-@dataclass(frozen=True)
 class _Node:
-    ok: bool
-    laws: tuple = ()
-    values: tuple = (0.0, 0.0, math.inf, math.inf, math.nan)   # NODE_FIELDS
-    rail_gap: dict | None = None                       # rail -> smallest candidate gap
-    opposite: tuple = ()                               # a lazy table's: the opposite wheel's laws (creep steps)
-    opposite_patches: tuple = ()                       # ... and their CreepPatches
-    #: its candidates as the table's cell steps read them (table_rails.TableCell), made on first use
-    gathered: dict = field(default_factory=dict, compare=False, repr=False)
+    """A table node: whether it has an equilibrium, its candidates' laws, rigid values
+    (NODE_FIELDS), rail -> smallest candidate gap, a lazy table's opposite wheel's laws and
+    their CreepPatches (creep steps), and ``gathered``: its candidates as the table's cell
+    steps read them (table_rails.NodeArrays), made on first use. A loaded table's node holds
+    its part of the file's arrays (``_file``: its candidate rows and patch columns, plain
+    array slices) and makes its TabulatedLaws only when a step reads them (the law path)."""
+
+    __slots__ = ("ok", "_laws", "values", "rail_gap", "opposite", "opposite_patches", "gathered", "_file")
+
+    def __init__(self, ok: bool, laws=(), values=(0.0, 0.0, math.inf, math.inf, math.nan), rail_gap=None,
+                 opposite=(), opposite_patches=(), file=None):
+        self.ok, self._laws, self.values, self.rail_gap = ok, laws, values, rail_gap
+        self.opposite, self.opposite_patches, self._file = opposite, opposite_patches, file
+        self.gathered = {}
+
+    @property
+    def laws(self) -> tuple:
+        if self._laws is None:
+            self._laws = _file_laws(*self._file)
+        return self._laws
+
+    def columns(self):
+        """Its candidates as table_rails.NodeColumns (a loaded node's from the file's arrays)."""
+        if self._file is None:
+            return columns_of_laws(self.laws)
+        return _file_columns(*self._file)
 
 
 class ContactTable:
@@ -271,6 +288,10 @@ class ContactTable:
         self._computed = 0
         # (a copy: the kernels take the laws' arrays writeable, a mapped file's are not)
         self._law_approach = None if arrays is None else np.array(arrays["law_approach"], dtype=float)
+        # a mapped file's arrays as plain arrays over the same memory: slicing a np.memmap
+        # costs a Python-level __getitem__ and __array_finalize__ per slice
+        self._plain = None if arrays is None else {
+            k: v.view(np.ndarray) if isinstance(v, np.memmap) else v for k, v in arrays.items()}
 
     @property
     def is_lazy(self) -> bool:
@@ -536,7 +557,7 @@ class ContactTable:
             node = _node_of(self._model, rc)
             self._computed += 1
         else:
-            node = _decode(self.arrays, i * self.y_grid.size + j, self._law_approach)
+            node = _decode(self._plain, i * self.y_grid.size + j, self._law_approach)
         self._nodes[key] = node
         if len(self._nodes) > self.node_cache_size:
             self._nodes.popitem(last=False)
@@ -816,21 +837,46 @@ class _Accumulator:
 
 
 def _decode(arrays: dict, n: int, law_approach: np.ndarray) -> _Node:
-    """Node number n (row-major) of a dense table's arrays (as float64, in new arrays)."""
+    """Node number n (row-major) of a dense table's arrays: its part of them (slices; its
+    laws made on first use, :func:`_file_laws`)."""
     ns, ny = arrays["ok"].shape
     if not arrays["ok"][n // ny, n % ny]:
         return _Node(ok=False)
-    lo, hi = (int(k) for k in arrays["node_start"][n:n + 2])
-    values = arrays["cand_values"][lo:hi].tolist()
-    force23 = np.array(arrays["cand_force23"][lo:hi], dtype=float)
-    starts = arrays["patch_start"][lo:hi + 1].tolist()
-    patch = arrays["patch_log"][:, starts[0]:starts[-1]].tolist()
-    laws = []
-    for k, v in enumerate(values):
-        a, b = starts[k] - starts[0], starts[k + 1] - starts[0]
-        laws.append(TabulatedLaw(TableCandidate(RAILS[int(v[0])], *v[1:]), law_approach, force23[k],
-                                 (patch[0][a:b], patch[1][a:b], patch[2][a:b])))
-    return _with_rail_gaps(laws, arrays["node_values"][n // ny, n % ny].tolist())
+    lo, hi = arrays["node_start"][n:n + 2].tolist()
+    cand = arrays["cand_values"][lo:hi]
+    starts = arrays["patch_start"][lo:hi + 1]
+    p0, p1 = int(starts[0]), int(starts[-1])
+    rail_gap = {}
+    for r, g in cand[:, :2].tolist():
+        rail = RAILS[int(r)]
+        rail_gap[rail] = min(g, rail_gap.get(rail, math.inf))
+    file = (cand, arrays["cand_force23"][lo:hi], law_approach, arrays["patch_log"][:, p0:p1], starts - p0)
+    return _Node(ok=True, laws=None, values=tuple(arrays["node_values"][n // ny, n % ny].tolist()),
+                 rail_gap=rail_gap, file=file)
+
+
+def _file_columns(cand, force23, law_approach, patch, starts) -> NodeColumns:
+    """A loaded node's candidates as NodeColumns: its part of the file's arrays, sliced."""
+    n = cand.shape[0]
+    held = np.zeros(n)
+    return NodeColumns(rail_names=RAILS, rail=cand[:, 0].astype(np.int64), gap_mm=cand[:, 1],
+                       angle_rad=cand[:, 2], points=cand[:, _POINT_COLUMNS], approach_mm=law_approach,
+                       force23=force23, patch=patch, patch_size=np.diff(starts), patch_lo=held,
+                       patch_hi=held + math.inf)
+
+
+#: CANDIDATE_FIELDS' columns in table_rails.NodeColumns.points' order
+_POINT_COLUMNS = [CANDIDATE_FIELDS.index(f) for f in ("y_rail_mm", "z_rail_mm", "y_wheel_mm", "rolling_radius_mm",
+                                                      "contact_angle_rad", "x_offset_mm")]
+
+
+def _file_laws(cand, force23, law_approach, patch, starts) -> tuple:
+    """A loaded node's TabulatedLaws (as float64, in new arrays: the kernels take them writeable)."""
+    values, force23 = cand.tolist(), np.array(force23, dtype=float)
+    starts, patch = starts.tolist(), patch.tolist()
+    return tuple(TabulatedLaw(TableCandidate(RAILS[int(v[0])], *v[1:]), law_approach, force23[k],
+                              tuple(row[starts[k]:starts[k + 1]] for row in patch))
+                 for k, v in enumerate(values))
 
 
 def _blend_rail(rail: str, corners, results) -> ContactResult | None:

@@ -27,6 +27,7 @@ read again (the root find's path does not depend on patch summaries).
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 
@@ -81,41 +82,91 @@ def rail_result(rail: str, row) -> ContactResult | None:
                          max_pressure_MPa=row[3], area_mm2=row[4], x_offset_mm=x_offset)
 
 
+class NodeColumns(NamedTuple):
+    """A node's candidates as columns (one entry per candidate, in the node's law order): what
+    :class:`NodeArrays` packs. A lazy table's nodes give them from their laws
+    (:func:`columns_of_laws`), a loaded table's straight from its file's arrays."""
+
+    rail_names: tuple               # the rails ``rail`` indexes
+    rail: np.ndarray                # (n,) int
+    gap_mm: np.ndarray              # (n,)
+    angle_rad: np.ndarray           # (n,) contact angle
+    points: np.ndarray              # (n, 6): y_rail, z_rail, y_wheel, rolling radius, contact angle, x_offset (mm, rad)
+    approach_mm: np.ndarray         # (m,) the laws' common approach grid
+    force23: np.ndarray             # (n, m) N^(2/3)
+    patch: np.ndarray               # (3, sum of patch_size) the held log patch tables, one after the other
+    patch_size: np.ndarray          # (n,) int
+    patch_lo: np.ndarray            # (n,) approaches between which each is held (TabulatedLaw.held_patch)
+    patch_hi: np.ndarray            # (n,)
+
+
+def columns_of_laws(laws) -> NodeColumns:
+    """A node's :class:`NodeColumns` from its laws (``TabulatedLaw``: candidate, approach_mm,
+    force23, held_patch), their patch summaries as tabulated now."""
+    names = tuple(dict.fromkeys(lw.candidate.rail for lw in laws))
+    cands = [lw.candidate for lw in laws]
+    approach = laws[0].approach_mm if laws else np.zeros(0)
+    if any(lw.approach_mm is not approach and not np.array_equal(lw.approach_mm, approach) for lw in laws):
+        raise ValueError("candidate force laws tabulated on different approach grids")
+    held = [lw.held_patch() for lw in laws]
+    tables = [t for _, _, t in held if t is not None]
+    return NodeColumns(
+        rail_names=names, rail=np.array([names.index(c.rail) for c in cands], dtype=np.int64),
+        gap_mm=np.array([c.gap_mm for c in cands], dtype=float),
+        angle_rad=np.array([c.contact_angle_rad for c in cands], dtype=float),
+        points=np.array([(c.y_rail_mm, c.z_rail_mm, c.y_wheel_mm, c.rolling_radius_mm, c.contact_angle_rad,
+                          c.x_offset_mm) for c in cands], dtype=float).reshape(-1, 6),
+        approach_mm=np.asarray(approach, dtype=float),
+        force23=np.array([lw.force23 for lw in laws], dtype=float).reshape(len(laws), -1),
+        patch=np.concatenate(tables, axis=1) if tables else np.zeros((3, 0)),
+        patch_size=np.array([0 if t is None else t.shape[1] for _, _, t in held], dtype=np.int64),
+        patch_lo=np.array([lo for lo, _, _ in held], dtype=float),
+        patch_hi=np.array([hi for _, hi, _ in held], dtype=float))
+
+
 class NodeArrays:
     """One node's candidates on the rails as the cell step reads them (``table_cell_kernels``'
-    layout: ``blob`` its part of a cell's, ``data`` its row there, BASE left 0), gathered once
-    per node (``node.gathered``); ``laws`` and ``cand`` (its candidate rows) for covering its
-    patch summaries."""
+    layout: ``blob`` its part of a cell's, ``data`` its row there, BASE left 0), packed once
+    per node (``node.gathered``) from its :class:`NodeColumns` (``node.columns()``: a few
+    array operations, no per-candidate objects); ``laws`` (the node's laws on the rails, made
+    on first use) and ``cand`` (their candidate rows) for covering their patch summaries."""
 
-    __slots__ = ("laws", "cand", "blob", "data")
+    __slots__ = ("_node", "rails", "cand", "blob", "data")
 
     def __init__(self, node, rails):
         K = _kernels()
-        laws, rows, parts = [], [], []
-        start = 0
-        for lw in node.laws:
-            c = lw.candidate
-            if c.rail not in rails:
-                continue
-            row = [0.0] * K.N_COLUMNS
-            size = len(lw.approach_mm)
-            row[K.START], row[K.SIZE], row[K.RAIL] = start, size, rails.index(c.rail)
-            row[K.ONSET] = float(c.gap_mm) - node.rail_gap[c.rail]
-            row[K.COS], row[K.SIN] = lw.cos_gamma, math.sin(c.contact_angle_rad)
-            row[K.Y_RAIL:K.X_OFFSET + 1] = (c.y_rail_mm, c.z_rail_mm, c.y_wheel_mm, c.rolling_radius_mm,
-                                             c.contact_angle_rad, c.x_offset_mm)
-            rows.append(row)
-            laws.append(lw)
-            parts.append((lw.approach_mm, lw.force23))
-            start += size
-        self.laws = laws
-        self.cand = np.array(rows, dtype=float).reshape(-1, K.N_COLUMNS)
-        law = np.concatenate(parts, axis=1) if parts else np.zeros((2, 0))
-        patch = _held_patches(laws, self.cand)
+        self._node, self.rails = node, rails
+        col = node.columns()
+        in_cell = np.array([rails.index(r) if r in rails else -1 for r in col.rail_names] or [-1], dtype=np.int64)
+        rail = in_cell[col.rail]
+        keep = rail >= 0
+        patch, patch_size = col.patch, col.patch_size
+        if not keep.all():
+            patch, patch_size = patch[:, np.repeat(keep, patch_size)], patch_size[keep]
+        rail = rail[keep]
+        n, m = rail.size, col.approach_mm.size
+        gaps = [node.rail_gap.get(r, math.nan) for r in rails]
+        onset = col.gap_mm[keep] - np.array(gaps)[rail]
+        cos, angle = np.cos(col.angle_rad[keep]), col.angle_rad[keep]
+        lo, hi = col.patch_lo[keep], col.patch_hi[keep]
+        cand = np.zeros((n, K.N_COLUMNS))
+        cand[:, K.RAIL], cand[:, K.ONSET], cand[:, K.COS], cand[:, K.SIN] = rail, onset, cos, np.sin(angle)
+        cand[:, K.START], cand[:, K.SIZE] = np.arange(n) * m, m
+        cand[:, K.PSTART], cand[:, K.PSIZE] = np.cumsum(patch_size) - patch_size, patch_size
+        cand[:, K.LO_COV], cand[:, K.HI_COV] = lo, hi
+        cand[:, K.C_FROM] = np.where(lo > 0.0, onset + lo / cos * (1.0 + 1e-12), 0.0)
+        cand[:, K.C_TO] = onset + hi / cos * (1.0 - 1e-12)
+        cand[:, K.Y_RAIL:K.X_OFFSET + 1] = col.points[keep]
+        self.cand = cand
         # float64 whatever the node holds (a table file's may be float32): the compiled step has one form
-        self.blob = np.concatenate((self.cand.ravel(), law.ravel(), patch.ravel())).astype(float, copy=False)
-        self.data = ([node.rail_gap.get(r, math.nan) for r in rails] + [0.0, len(laws), law.shape[1], patch.shape[1]]
-                     + [float(v) for v in node.values])
+        self.blob = np.concatenate((cand.ravel(), np.tile(col.approach_mm, n), col.force23[keep].ravel(),
+                                    patch.ravel())).astype(float, copy=False)
+        self.data = gaps + [0.0, n, n * m, patch.shape[1]] + [float(v) for v in node.values]
+
+    @property
+    def laws(self) -> list:
+        """The node's laws on the cell's rails, in the order of ``cand`` (a loaded table's made now)."""
+        return [lw for lw in self._node.laws if lw.candidate.rail in self.rails]
 
     @classmethod
     def of(cls, node, rails) -> "NodeArrays":
@@ -125,30 +176,13 @@ class NodeArrays:
         return got
 
 
-def _held_patches(laws, cand) -> np.ndarray:
-    """The laws' patch summaries as tabulated now, concatenated ((3, n) log table), with their
-    offsets and where they hold (approaches and closures) written into their rows of ``cand``."""
-    K = _kernels()
-    parts, start = [], 0
-    for i, lw in enumerate(laws):
-        lo, hi, table = lw.held_patch()
-        onset, cos = cand[i, K.ONSET], cand[i, K.COS]
-        size = 0 if table is None else table.shape[1]
-        if table is not None:
-            parts.append(table)
-        cand[i, K.PSTART:K.C_TO + 1] = (start, size, lo, hi, onset + lo / cos * (1.0 + 1e-12) if lo > 0.0 else 0.0,
-                                        onset + hi / cos * (1.0 - 1e-12))
-        start += size
-    return np.concatenate(parts, axis=1) if parts else np.zeros((3, 0))
-
-
 class TableCell:
     """The corner nodes of one table cell, gathered for its steps: their candidates' laws, gaps,
     points and held patch summaries and the nodes' rigid values as the compiled step's arrays
     (:mod:`.table_cell_kernels`; each node's part gathered once, :class:`NodeArrays`). ``nodes``
-    have ``laws`` (``TabulatedLaw``: ``held_patch`` and ``cover_patch``), ``rail_gap`` (rail ->
-    nearest candidate's gap), ``values`` and ``gathered`` (a dict); ``rails`` the stock rail
-    (sinking with its deflection) first."""
+    have ``columns()`` (:class:`NodeColumns`), ``laws`` (``TabulatedLaw``: ``cover_patch``, for a
+    lazy table's), ``rail_gap`` (rail -> nearest candidate's gap), ``values`` and ``gathered`` (a
+    dict); ``rails`` the stock rail (sinking with its deflection) first."""
 
     __slots__ = ("nodes", "rails", "_parts", "_blob", "_data", "_memo", "_out", "_hint")
 
