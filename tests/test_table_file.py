@@ -141,7 +141,7 @@ def test_a_loaded_node_is_packed_from_the_file_as_from_its_laws(model, table, sa
             blob, data = _packed(node)
             laws_blob, laws_data = _packed(type(node)(ok=True, laws=node.laws, values=node.values,
                                                        rail_gap=node.rail_gap))
-            assert columns_of_laws(node.laws).rail.size == len(node.laws) > 0
+            assert len(columns_of_laws(node.laws).rows) == len(node.laws) > 0
             assert np.array_equal(blob, laws_blob) and data == laws_data
         fresh = lazy._node(i, j)
         for lw in fresh.laws:

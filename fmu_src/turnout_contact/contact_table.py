@@ -97,7 +97,8 @@ from .model_identity import identity_differences, model_identity
 from .solution import ContactResult, Solution, contact_state
 from .rolling.creepage import motion_of
 from .table_creep import CreepPatches, blended_rolling
-from .table_rails import NodeColumns, TableCell, columns_of_laws, interpolated_gap, rail_result, rail_row
+from .table_rails import (CANDIDATE_FIELDS, NodeColumns, TableCell, columns_of_laws, interpolated_gap, rail_result,
+                          rail_row)
 from .validation import check_real
 
 #: the compiled table step, also the rule of a candidate's patch summary (imported on first use)
@@ -148,9 +149,6 @@ SHIPPED_TABLE_NAME = "cn60_18_contact_table.npz"
 #: lazy table, -12 to 16 mm, serves the others); s over the whole panel, both at the lazy
 #: table's nodes
 SHIPPED_Y_RANGE_MM = (-2.0, 14.0)
-#: per-candidate values kept (rail as 0 stock / 1 switch)
-CANDIDATE_FIELDS = ("rail", "gap_mm", "contact_angle_rad", "y_rail_mm", "z_rail_mm", "y_wheel_mm",
-                    "rolling_radius_mm", "x_offset_mm")
 #: per-node rigid values kept
 NODE_FIELDS = ("roll_rad", "drop_mm", "g_stock_mm", "g_switch_mm", "opposite_rolling_radius_mm")
 
@@ -843,40 +841,35 @@ def _decode(arrays: dict, n: int, law_approach: np.ndarray) -> _Node:
     if not arrays["ok"][n // ny, n % ny]:
         return _Node(ok=False)
     lo, hi = arrays["node_start"][n:n + 2].tolist()
-    cand = arrays["cand_values"][lo:hi]
-    starts = arrays["patch_start"][lo:hi + 1]
-    p0, p1 = int(starts[0]), int(starts[-1])
+    rows = arrays["cand_values"][lo:hi].tolist()
+    starts = arrays["patch_start"][lo:hi + 1].tolist()
     rail_gap = {}
-    for r, g in cand[:, :2].tolist():
+    for r, g, *_ in rows:
         rail = RAILS[int(r)]
         rail_gap[rail] = min(g, rail_gap.get(rail, math.inf))
-    file = (cand, arrays["cand_force23"][lo:hi], law_approach, arrays["patch_log"][:, p0:p1], starts - p0)
+    file = (rows, arrays["cand_force23"][lo:hi], law_approach, arrays["patch_log"][:, starts[0]:starts[-1]],
+            [b - a for a, b in zip(starts, starts[1:])])
     return _Node(ok=True, laws=None, values=tuple(arrays["node_values"][n // ny, n % ny].tolist()),
                  rail_gap=rail_gap, file=file)
 
 
-def _file_columns(cand, force23, law_approach, patch, starts) -> NodeColumns:
-    """A loaded node's candidates as NodeColumns: its part of the file's arrays, sliced."""
-    n = cand.shape[0]
-    held = np.zeros(n)
-    return NodeColumns(rail_names=RAILS, rail=cand[:, 0].astype(np.int64), gap_mm=cand[:, 1],
-                       angle_rad=cand[:, 2], points=cand[:, _POINT_COLUMNS], approach_mm=law_approach,
-                       force23=force23, patch=patch, patch_size=np.diff(starts), patch_lo=held,
-                       patch_hi=held + math.inf)
+def _file_columns(rows, force23, law_approach, patch, sizes) -> NodeColumns:
+    """A loaded node's candidates as NodeColumns: its part of the file's arrays (every patch
+    summary held over all approaches)."""
+    return NodeColumns(rail_names=RAILS, rows=rows, approach_mm=law_approach, force23=force23, patch=patch,
+                       patch_size=sizes, patch_held=[(0.0, math.inf)] * len(rows))
 
 
-#: CANDIDATE_FIELDS' columns in table_rails.NodeColumns.points' order
-_POINT_COLUMNS = [CANDIDATE_FIELDS.index(f) for f in ("y_rail_mm", "z_rail_mm", "y_wheel_mm", "rolling_radius_mm",
-                                                      "contact_angle_rad", "x_offset_mm")]
-
-
-def _file_laws(cand, force23, law_approach, patch, starts) -> tuple:
+def _file_laws(rows, force23, law_approach, patch, sizes) -> tuple:
     """A loaded node's TabulatedLaws (as float64, in new arrays: the kernels take them writeable)."""
-    values, force23 = cand.tolist(), np.array(force23, dtype=float)
-    starts, patch = starts.tolist(), patch.tolist()
-    return tuple(TabulatedLaw(TableCandidate(RAILS[int(v[0])], *v[1:]), law_approach, force23[k],
-                              tuple(row[starts[k]:starts[k + 1]] for row in patch))
-                 for k, v in enumerate(values))
+    force23, patch = np.array(force23, dtype=float), patch.tolist()
+    laws, at = [], 0
+    for k, v in enumerate(rows):
+        b = at + sizes[k]
+        laws.append(TabulatedLaw(TableCandidate(RAILS[int(v[0])], *v[1:]), law_approach, force23[k],
+                                 tuple(row[at:b] for row in patch)))
+        at = b
+    return tuple(laws)
 
 
 def _blend_rail(rail: str, corners, results) -> ContactResult | None:

@@ -82,54 +82,52 @@ def rail_result(rail: str, row) -> ContactResult | None:
                          max_pressure_MPa=row[3], area_mm2=row[4], x_offset_mm=x_offset)
 
 
-class NodeColumns(NamedTuple):
-    """A node's candidates as columns (one entry per candidate, in the node's law order): what
-    :class:`NodeArrays` packs. A lazy table's nodes give them from their laws
-    (:func:`columns_of_laws`), a loaded table's straight from its file's arrays."""
+#: a candidate's values as a table keeps them (rail as an index: a table file's 0 stock / 1 switch,
+#: :class:`NodeColumns`' into its ``rail_names``)
+CANDIDATE_FIELDS = ("rail", "gap_mm", "contact_angle_rad", "y_rail_mm", "z_rail_mm", "y_wheel_mm",
+                    "rolling_radius_mm", "x_offset_mm")
 
-    rail_names: tuple               # the rails ``rail`` indexes
-    rail: np.ndarray                # (n,) int
-    gap_mm: np.ndarray              # (n,)
-    angle_rad: np.ndarray           # (n,) contact angle
-    points: np.ndarray              # (n, 6): y_rail, z_rail, y_wheel, rolling radius, contact angle, x_offset (mm, rad)
+
+class NodeColumns(NamedTuple):
+    """A node's candidates as :class:`NodeArrays` packs them (in the node's law order): a lazy
+    table's nodes give them from their laws (:func:`columns_of_laws`), a loaded table's straight
+    from its file's arrays (slices, no per-candidate objects)."""
+
+    rail_names: tuple               # the rails the rows' rail indices name
+    rows: list                      # per candidate its CANDIDATE_FIELDS values
     approach_mm: np.ndarray         # (m,) the laws' common approach grid
-    force23: np.ndarray             # (n, m) N^(2/3)
-    patch: np.ndarray               # (3, sum of patch_size) the held log patch tables, one after the other
-    patch_size: np.ndarray          # (n,) int
-    patch_lo: np.ndarray            # (n,) approaches between which each is held (TabulatedLaw.held_patch)
-    patch_hi: np.ndarray            # (n,)
+    force23: np.ndarray             # (n, m) their N^(2/3)
+    patch: np.ndarray               # (3, sum of patch_size) their held log patch tables, one after the other
+    patch_size: list                # per candidate its patch table's points
+    patch_held: list                # per candidate the approaches between which it holds (TabulatedLaw.held_patch)
 
 
 def columns_of_laws(laws) -> NodeColumns:
     """A node's :class:`NodeColumns` from its laws (``TabulatedLaw``: candidate, approach_mm,
     force23, held_patch), their patch summaries as tabulated now."""
     names = tuple(dict.fromkeys(lw.candidate.rail for lw in laws))
-    cands = [lw.candidate for lw in laws]
     approach = laws[0].approach_mm if laws else np.zeros(0)
     if any(lw.approach_mm is not approach and not np.array_equal(lw.approach_mm, approach) for lw in laws):
         raise ValueError("candidate force laws tabulated on different approach grids")
     held = [lw.held_patch() for lw in laws]
     tables = [t for _, _, t in held if t is not None]
     return NodeColumns(
-        rail_names=names, rail=np.array([names.index(c.rail) for c in cands], dtype=np.int64),
-        gap_mm=np.array([c.gap_mm for c in cands], dtype=float),
-        angle_rad=np.array([c.contact_angle_rad for c in cands], dtype=float),
-        points=np.array([(c.y_rail_mm, c.z_rail_mm, c.y_wheel_mm, c.rolling_radius_mm, c.contact_angle_rad,
-                          c.x_offset_mm) for c in cands], dtype=float).reshape(-1, 6),
+        rail_names=names,
+        rows=[[names.index(lw.candidate.rail)] + [getattr(lw.candidate, f) for f in CANDIDATE_FIELDS[1:]]
+              for lw in laws],
         approach_mm=np.asarray(approach, dtype=float),
         force23=np.array([lw.force23 for lw in laws], dtype=float).reshape(len(laws), -1),
         patch=np.concatenate(tables, axis=1) if tables else np.zeros((3, 0)),
-        patch_size=np.array([0 if t is None else t.shape[1] for _, _, t in held], dtype=np.int64),
-        patch_lo=np.array([lo for lo, _, _ in held], dtype=float),
-        patch_hi=np.array([hi for _, hi, _ in held], dtype=float))
+        patch_size=[0 if t is None else t.shape[1] for _, _, t in held],
+        patch_held=[(lo, hi) for lo, hi, _ in held])
 
 
 class NodeArrays:
     """One node's candidates on the rails as the cell step reads them (``table_cell_kernels``'
     layout: ``blob`` its part of a cell's, ``data`` its row there, BASE left 0), packed once
-    per node (``node.gathered``) from its :class:`NodeColumns` (``node.columns()``: a few
-    array operations, no per-candidate objects); ``laws`` (the node's laws on the rails, made
-    on first use) and ``cand`` (their candidate rows) for covering their patch summaries."""
+    per node (``node.gathered``) from its :class:`NodeColumns` (``node.columns()``); ``laws``
+    (the node's laws on the rails, made on first use) and ``cand`` (their candidate rows) for
+    covering their patch summaries."""
 
     __slots__ = ("_node", "rails", "cand", "blob", "data")
 
@@ -137,30 +135,35 @@ class NodeArrays:
         K = _kernels()
         self._node, self.rails = node, rails
         col = node.columns()
-        in_cell = np.array([rails.index(r) if r in rails else -1 for r in col.rail_names] or [-1], dtype=np.int64)
-        rail = in_cell[col.rail]
-        keep = rail >= 0
-        patch, patch_size = col.patch, col.patch_size
-        if not keep.all():
-            patch, patch_size = patch[:, np.repeat(keep, patch_size)], patch_size[keep]
-        rail = rail[keep]
-        n, m = rail.size, col.approach_mm.size
+        in_cell = [rails.index(r) if r in rails else -1 for r in col.rail_names]
         gaps = [node.rail_gap.get(r, math.nan) for r in rails]
-        onset = col.gap_mm[keep] - np.array(gaps)[rail]
-        cos, angle = np.cos(col.angle_rad[keep]), col.angle_rad[keep]
-        lo, hi = col.patch_lo[keep], col.patch_hi[keep]
-        cand = np.zeros((n, K.N_COLUMNS))
-        cand[:, K.RAIL], cand[:, K.ONSET], cand[:, K.COS], cand[:, K.SIN] = rail, onset, cos, np.sin(angle)
-        cand[:, K.START], cand[:, K.SIZE] = np.arange(n) * m, m
-        cand[:, K.PSTART], cand[:, K.PSIZE] = np.cumsum(patch_size) - patch_size, patch_size
-        cand[:, K.LO_COV], cand[:, K.HI_COV] = lo, hi
-        cand[:, K.C_FROM] = np.where(lo > 0.0, onset + lo / cos * (1.0 + 1e-12), 0.0)
-        cand[:, K.C_TO] = onset + hi / cos * (1.0 - 1e-12)
-        cand[:, K.Y_RAIL:K.X_OFFSET + 1] = col.points[keep]
-        self.cand = cand
-        # float64 whatever the node holds (a table file's may be float32): the compiled step has one form
-        self.blob = np.concatenate((cand.ravel(), np.tile(col.approach_mm, n), col.force23[keep].ravel(),
-                                    patch.ravel())).astype(float, copy=False)
+        m = col.approach_mm.size
+        rows, kept, patch_cols = [], [], []
+        at = 0                          # the candidate's first column in col.patch
+        for k, (r, gap, angle, y_rail, z_rail, y_wheel, radius, x_offset) in enumerate(col.rows):
+            rail, size = in_cell[int(r)], col.patch_size[k]
+            if rail >= 0:
+                lo, hi = col.patch_held[k]
+                onset, cos = gap - gaps[rail], math.cos(angle)
+                row = [0.0] * K.N_COLUMNS
+                row[K.RAIL], row[K.ONSET], row[K.COS], row[K.SIN] = rail, onset, cos, math.sin(angle)
+                row[K.START], row[K.SIZE] = len(kept) * m, m
+                row[K.PSTART], row[K.PSIZE], row[K.LO_COV], row[K.HI_COV] = len(patch_cols), size, lo, hi
+                row[K.C_FROM] = onset + lo / cos * (1.0 + 1e-12) if lo > 0.0 else 0.0
+                row[K.C_TO] = onset + hi / cos * (1.0 - 1e-12)
+                row[K.Y_RAIL:K.X_OFFSET + 1] = (y_rail, z_rail, y_wheel, radius, angle, x_offset)
+                rows.append(row)
+                kept.append(k)
+                patch_cols.extend(range(at, at + size))
+            at += size
+        force23, patch = col.force23, col.patch
+        if len(kept) < len(col.rows):   # (candidates on rails not in the cell: left out)
+            force23, patch = force23[kept], patch[:, patch_cols]
+        n = len(kept)
+        # float64 whatever the node holds (a table file's laws are float32): the compiled step has one form
+        self.blob = np.concatenate((np.array(rows, dtype=float).ravel(), *([col.approach_mm] * n),
+                                    force23.ravel(), patch.ravel())).astype(float, copy=False)
+        self.cand = self.blob[:n * K.N_COLUMNS].reshape(n, K.N_COLUMNS)
         self.data = gaps + [0.0, n, n * m, patch.shape[1]] + [float(v) for v in node.values]
 
     @property
