@@ -15,7 +15,8 @@ motion; ``TableMode.solve`` as the slave calls it. Figures (median ms per step):
 * ``new cell`` / ``same cell``: the loaded table's second pass's steps that gathered a new cell
   (their nodes decoded already; the old tree's nodes keep their rail tables) and the others;
   ``1st pass, new cells``: the first pass's steps that gathered a cell, decoding nodes (the
-  table file's format's part) too.
+  table file's format's part) too; ``1st-2nd, per node``: the first pass's total time less the
+  second's, per node it met (ms): decoding a node and packing its cell-step arrays.
 
 The loaded table is built once by this tree and kept under ``$XDG_CACHE_HOME/turnout-contact``
 (both trees read the same file). ``--compare`` runs another tree's fmu_src in alternating fresh
@@ -106,6 +107,9 @@ def child(trajectories, steps: int, numpy: bool) -> dict:
         out[f"{name} loaded 1st pass, new cells"] = _ms([t for t, new in zip(first, new_cells) if new])
         second = _steps(loaded, points, new_cells := [])
         out[f"{name} loaded 2nd pass"] = _ms(second)
+        # what meeting a node costs (decoding it and packing its arrays): the first pass's
+        # total less the second's (which gathers its cells anew too), per node met
+        out[f"{name} loaded 1st-2nd, per node"] = 1e3 * (sum(first) - sum(second)) / loaded.table.nodes_kept
         out[f"{name} new cell"] = _ms([t for t, new in zip(second, new_cells) if new])
         out[f"{name} same cell"] = _ms([t for t, new in zip(second, new_cells) if not new])
         out[f"{name} new cells / step"] = sum(new_cells) / len(new_cells)
