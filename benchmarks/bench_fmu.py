@@ -137,28 +137,29 @@ def child(fmu: str, mode: int | None, steps: int, table_file: str | None = None,
         from turnout_contact.panel.section_grid import SHIPPED_NAME, SectionGrid
         grid = Path(unz) / "resources" / SHIPPED_NAME
         library = ContactModel(section_grid=SectionGrid.load(grid) if grid.is_file() else None)
-    # mode 1 tables may be lazy (nodes built on first use): sweep twice, report both passes
-    passes = 2 if mode == 1 else 1
-    medians = []
-    times, lib_times = [], []
+    # mode 1 tables may be lazy (nodes built on first use): sweep twice, report both passes; the
+    # library's solves in a pass of their own (mode 1: a third): an exact solve between a table
+    # pass's steps evicts the caches those steps find warm on their own (doubling their median)
+    passes = 3 if mode == 1 else 1
+    runs = []
+    lib_times = []
     h = 1.0 / steps
-    for k in range(steps * passes):
-        if k and k % steps == 0:
-            medians.append(statistics.median(times))
-            first_pass_times, times = times, []
-        k %= steps
-        u = padded(inputs(trajectory, k, steps), len(vin))   # distinct inputs every step (no cache hits)
-        times.append(_timed_step(fmu_, vin, vout, vint, u, k, h))
-        if library is not None and len(medians) == 0:
-            t2 = time.perf_counter()
-            library.solve(s_m=u[1], y_mm=u[0] * 1e3, load_N=u[2], yaw_mrad=0.0, relative_motion=True,
-                          opposite_wheel=False)
-            lib_times.append(time.perf_counter() - t2)
+    for p in range(passes):
+        times = []
+        for k in range(steps):
+            u = padded(inputs(trajectory, k, steps), len(vin))   # distinct inputs every step (no cache hits)
+            times.append(_timed_step(fmu_, vin, vout, vint, u, k, h))
+            if library is not None and p == passes - 1:
+                t2 = time.perf_counter()
+                library.solve(s_m=u[1], y_mm=u[0] * 1e3, load_N=u[2], yaw_mrad=0.0, relative_motion=True,
+                              opposite_wheel=False)
+                lib_times.append(time.perf_counter() - t2)
+        runs.append(times)
+    first_pass, second = runs[0], runs[min(1, passes - 1)]
+    medians = [statistics.median(first_pass), statistics.median(second)]
     fmu_.terminate()
     fmu_.freeInstance()
     fallback = any("tables not available" in m for m in log)
-    first_pass = times if passes == 1 else first_pass_times
-    medians.append(statistics.median(times))
     return {"init_s": init_s, "step_median_s": medians[-1], "first_pass_median_s": medians[0],
             "first_step_s": first_pass[0], "max_after_first_s": max(first_pass[1:]),
             "table_fallback": fallback,
