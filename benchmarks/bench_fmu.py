@@ -129,7 +129,7 @@ def child(fmu: str, mode: int | None, steps: int, table_file: str | None = None,
     # our FMU: the library's own solve at the same points, interleaved step by step so that
     # load changes on the machine hit both alike (the difference is the FMU's overhead)
     library = None
-    if mode is not None:
+    if mode == 0:
         # this process's own copy, not the FMU's, run as the FMU runs it: compiled kernels (the
         # JIT's here, which are as fast as the FMU's ahead-of-time ones) and the FMU's section
         # grid, so that the difference is the FMU's own overhead
@@ -137,10 +137,10 @@ def child(fmu: str, mode: int | None, steps: int, table_file: str | None = None,
         from turnout_contact.panel.section_grid import SHIPPED_NAME, SectionGrid
         grid = Path(unz) / "resources" / SHIPPED_NAME
         library = ContactModel(section_grid=SectionGrid.load(grid) if grid.is_file() else None)
-    # mode 1 tables may be lazy (nodes built on first use): sweep twice, report both passes; the
-    # library's solves in a pass of their own (mode 1: a third): an exact solve between a table
-    # pass's steps evicts the caches those steps find warm on their own (doubling their median)
-    passes = 3 if mode == 1 else 1
+    # mode 1 tables may be lazy (nodes built on first use): sweep twice, report both passes (with
+    # no library solves between their steps: an exact solve there evicts the caches a table's
+    # steps find warm on their own, doubling their median)
+    passes = 2 if mode == 1 else 1
     runs = []
     lib_times = []
     h = 1.0 / steps
@@ -149,7 +149,7 @@ def child(fmu: str, mode: int | None, steps: int, table_file: str | None = None,
         for k in range(steps):
             u = padded(inputs(trajectory, k, steps), len(vin))   # distinct inputs every step (no cache hits)
             times.append(_timed_step(fmu_, vin, vout, vint, u, k, h))
-            if library is not None and p == passes - 1:
+            if library is not None:
                 t2 = time.perf_counter()
                 library.solve(s_m=u[1], y_mm=u[0] * 1e3, load_N=u[2], yaw_mrad=0.0, relative_motion=True,
                               opposite_wheel=False)
@@ -157,10 +157,12 @@ def child(fmu: str, mode: int | None, steps: int, table_file: str | None = None,
         runs.append(times)
     first_pass, second = runs[0], runs[min(1, passes - 1)]
     medians = [statistics.median(first_pass), statistics.median(second)]
+    means = [statistics.mean(first_pass[1:]), statistics.mean(second)]
     fmu_.terminate()
     fmu_.freeInstance()
     fallback = any("tables not available" in m for m in log)
     return {"init_s": init_s, "step_median_s": medians[-1], "first_pass_median_s": medians[0],
+            "step_mean_s": means[-1], "first_pass_mean_s": means[0],
             "first_step_s": first_pass[0], "max_after_first_s": max(first_pass[1:]),
             "table_fallback": fallback,
             "library_step_median_s": statistics.median(lib_times) if lib_times else None}
@@ -380,7 +382,7 @@ def main(argv=None):
     for traj, (trivial, exact, table, *other) in runs.items():
         tr_step, tr_init = trivial["step_median_s"], trivial["init_s"]
         print(f"\ntrajectory {traj}")
-        print(f"{'':28s}{'median':>10s}{'x trivial':>10s}{'1st step':>10s}{'max >1st':>10s}")
+        print(f"{'':28s}{'median':>10s}{'x trivial':>10s}{'mean':>10s}{'1st step':>10s}{'max >1st':>10s}")
         rows = [("trivial pythonfmu doStep", trivial)]
         if traj in old_floor:
             rows.append(("trivial, {} in/{} out (old)".format(*OLD_FLOOR), old_floor[traj]))
@@ -390,10 +392,12 @@ def main(argv=None):
             rows += [("compared: exact doStep", other[0]), ("compared: table 1st pass", other[1]),
                      ("compared: table 2nd pass", other[1])]
         for name, r in rows:
-            med = r["step_median_s"] if "2nd" in name or "table" not in name else r["first_pass_median_s"]
+            second = "2nd" in name or "table" not in name
+            med = r["step_median_s"] if second else r["first_pass_median_s"]
+            mean = r["step_mean_s"] if second else r["first_pass_mean_s"]
             extra = (f"{r['first_step_s'] * 1e3:8.3f}ms{r['max_after_first_s'] * 1e3:8.3f}ms"
                      if "2nd" not in name else "")
-            print(f"{name:28s}{med * 1e3:8.3f}ms{med / tr_step:10.2f}{extra}")
+            print(f"{name:28s}{med * 1e3:8.3f}ms{med / tr_step:10.2f}{mean * 1e3:8.3f}ms{extra}")
         print(f"{'library solve (no FMU)':28s}{exact['library_step_median_s'] * 1e3:8.3f}ms"
               f"{exact['library_step_median_s'] / tr_step:10.2f}")
         inits = [("trivial instantiate+init", trivial), ("scipy imports alone", scipy_floor[traj]),
@@ -406,7 +410,7 @@ def main(argv=None):
         if table["table_fallback"]:
             print("note: this solver version has no tables; mode 1 ran the exact solve")
     print("\ntable 1st pass: the trajectory the first time (a lazy table builds its nodes then); "
-          "max >1st: the slowest step after the first; scipy imports alone: "
+          "mean: of its steps after the first (a 1st pass's: meeting nodes included); max >1st: the slowest step after the first; scipy imports alone: "
           f"{', '.join(SCIPY_MODULES)} in a fresh process (part of every instantiate+init above)")
 
 
