@@ -69,7 +69,11 @@ summary a run of columns of ``patch_log`` (ragged: no padding). Positions, gaps 
 values are kept as float64; the force laws and patch logs as float32 (``FILE_DTYPES``: their
 rounding, 6e-8 of a value, is far below the table's accuracy; tests/test_table_file.py
 measures it). ``ContactTable.load`` keeps the arrays and decodes a node on first use into
-its node cache; ``shared=True`` (the FMU's shipped table, :data:`SHIPPED_TABLE_NAME`, written
+its node cache: its part of them (a node's candidates are consecutive rows, their patch
+summaries consecutive columns: slices), packed for the cell step straight from them
+(``table_rails.NodeArrays``, the packer of a lazy table's nodes too), its per-candidate
+TabulatedLaws made only when a step takes the law path (at a node, zero load, a load beyond
+the cell step's grid); ``shared=True`` (the FMU's shipped table, :data:`SHIPPED_TABLE_NAME`, written
 uncompressed) maps the file's large arrays into memory instead of reading them and keeps
 them per process (at most ``SHARED_FILES`` files), so that several instances share one copy.
 """
@@ -255,6 +259,7 @@ class _Node:
 
     @property
     def laws(self) -> tuple:
+        """Its candidates' TabulatedLaws (a loaded node's made now, on first use)."""
         if self._laws is None:
             self._laws = _file_laws(*self._file)
         return self._laws
@@ -765,12 +770,17 @@ def _excess(va, vb, dx: float) -> float:
     return max(abs(vb[0] - va[0] - 0.5 * dx), abs(vb[1] - va[1] - dx))
 
 
-def _with_rail_gaps(laws, values) -> _Node:
+def _rail_gaps(pairs) -> dict:
+    """rail -> its smallest candidate gap, from (rail, gap) pairs."""
     rail_gap = {}
-    for lw in laws:
-        r, g = lw.candidate.rail, lw.candidate.gap_mm
+    for r, g in pairs:
         rail_gap[r] = min(g, rail_gap.get(r, math.inf))
-    return _Node(ok=True, laws=tuple(laws), values=tuple(float(v) for v in values), rail_gap=rail_gap)
+    return rail_gap
+
+
+def _with_rail_gaps(laws, values) -> _Node:
+    return _Node(ok=True, laws=tuple(laws), values=tuple(float(v) for v in values),
+                 rail_gap=_rail_gaps((lw.candidate.rail, lw.candidate.gap_mm) for lw in laws))
 
 
 class _Accumulator:
@@ -843,10 +853,7 @@ def _decode(arrays: dict, n: int, law_approach: np.ndarray) -> _Node:
     lo, hi = arrays["node_start"][n:n + 2].tolist()
     rows = arrays["cand_values"][lo:hi].tolist()
     starts = arrays["patch_start"][lo:hi + 1].tolist()
-    rail_gap = {}
-    for r, g, *_ in rows:
-        rail = RAILS[int(r)]
-        rail_gap[rail] = min(g, rail_gap.get(rail, math.inf))
+    rail_gap = _rail_gaps((RAILS[int(r)], g) for r, g, *_ in rows)
     file = (rows, arrays["cand_force23"][lo:hi], law_approach, arrays["patch_log"][:, starts[0]:starts[-1]],
             [b - a for a, b in zip(starts, starts[1:])])
     return _Node(ok=True, laws=None, values=tuple(arrays["node_values"][n // ny, n % ny].tolist()),
