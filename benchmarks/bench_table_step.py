@@ -18,7 +18,7 @@ motion; ``TableMode.solve`` as the slave calls it. Figures (median ms per step):
   table file's format's part) too; ``1st-2nd, per node``: the first pass's total time less the
   second's, per node it met (ms): decoding a node and packing its cell-step arrays.
 
-The loaded table is built once by this tree and kept under ``$XDG_CACHE_HOME/turnout-contact``
+The loaded table is built once by this tree and kept under ``$XDG_CACHE_HOME/turnout-contact`` (per table format)
 (both trees read the same file). ``--compare`` runs another tree's fmu_src in alternating fresh
 processes and prints other/this ratios. Prints figures, asserts nothing. Target (issue 13): a
 table step of about 0.03 ms, a new cell cheap.
@@ -51,8 +51,10 @@ def _trajectory(name: str, steps: int):
 
 def table_file(name: str, steps: int) -> Path:
     """A saved table over the trajectory's nodes (built by this tree once, then kept)."""
+    from turnout_contact.contact_table import TABLE_FORMAT
     root = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "turnout-contact" / "bench-tables"
-    path = root / f"{name}_{steps}.npz"
+    # (named by the format too: a file of an older one is refused, a new one is built)
+    path = root / f"{name}_{steps}_format{TABLE_FORMAT.rpartition('/')[2]}.npz"
     if not path.is_file():
         import numpy as np
         from turnout_contact import ContactModel
