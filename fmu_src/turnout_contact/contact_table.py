@@ -69,7 +69,11 @@ summary a run of columns of ``patch_log`` (ragged: no padding). Positions, gaps 
 values are kept as float64; the force laws and patch logs as float32 (``FILE_DTYPES``: their
 rounding, 6e-8 of a value, is far below the table's accuracy; tests/test_table_file.py
 measures it). ``ContactTable.load`` keeps the arrays and decodes a node on first use into
-its node cache; ``shared=True`` (the FMU's shipped table, :data:`SHIPPED_TABLE_NAME`, written
+its node cache: its part of them (a node's candidates are consecutive rows, their patch
+summaries consecutive columns: slices), packed for the cell step straight from them
+(``table_rails.NodeArrays``, the packer of a lazy table's nodes too), its per-candidate
+TabulatedLaws made only when a step takes the law path (at a node, zero load, a load beyond
+the cell step's grid); ``shared=True`` (the FMU's shipped table, :data:`SHIPPED_TABLE_NAME`, written
 uncompressed) maps the file's large arrays into memory instead of reading them and keeps
 them per process (at most ``SHARED_FILES`` files), so that several instances share one copy.
 """
@@ -83,7 +87,7 @@ import os
 import struct
 import zipfile
 from collections import OrderedDict
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -98,7 +102,8 @@ from .records import frozen
 from .solution import ContactResult, Solution, contact_state
 from .rolling.creepage import motion_of
 from .table_creep import CreepPatches, blended_rolling
-from .table_rails import TableCell, interpolated_gap, rail_result, rail_row
+from .table_rails import (CANDIDATE_FIELDS, NodeColumns, TableCell, columns_of_laws, interpolated_gap, rail_result,
+                          rail_row)
 from .validation import check_real
 
 #: the compiled table step, also the rule of a candidate's patch summary (imported on first use)
@@ -149,9 +154,6 @@ SHIPPED_TABLE_NAME = "cn60_18_contact_table.npz"
 #: lazy table, -12 to 16 mm, serves the others); s over the whole panel, both at the lazy
 #: table's nodes
 SHIPPED_Y_RANGE_MM = (-2.0, 14.0)
-#: per-candidate values kept (rail as 0 stock / 1 switch)
-CANDIDATE_FIELDS = ("rail", "gap_mm", "contact_angle_rad", "y_rail_mm", "z_rail_mm", "y_wheel_mm",
-                    "rolling_radius_mm", "x_offset_mm")
 #: per-node rigid values kept
 NODE_FIELDS = ("roll_rad", "drop_mm", "g_stock_mm", "g_switch_mm", "opposite_rolling_radius_mm")
 
@@ -240,16 +242,34 @@ class _Shifted:
         self.rail, self.gap_mm, self.contact_angle_rad = cand.rail, gap_mm, cand.contact_angle_rad
 
 
-@dataclass(frozen=True)
 class _Node:
-    ok: bool
-    laws: tuple = ()
-    values: tuple = (0.0, 0.0, math.inf, math.inf, math.nan)   # NODE_FIELDS
-    rail_gap: dict | None = None                       # rail -> smallest candidate gap
-    opposite: tuple = ()                               # a lazy table's: the opposite wheel's laws (creep steps)
-    opposite_patches: tuple = ()                       # ... and their CreepPatches
-    #: its candidates as the table's cell steps read them (table_rails.TableCell), made on first use
-    gathered: dict = field(default_factory=dict, compare=False, repr=False)
+    """A table node: whether it has an equilibrium, its candidates' laws, rigid values
+    (NODE_FIELDS), rail -> smallest candidate gap, a lazy table's opposite wheel's laws and
+    their CreepPatches (creep steps), and ``gathered``: its candidates as the table's cell
+    steps read them (table_rails.NodeArrays), made on first use. A loaded table's node holds
+    its part of the file's arrays (``_file``: its candidate rows and patch columns, plain
+    array slices) and makes its TabulatedLaws only when a step reads them (the law path)."""
+
+    __slots__ = ("ok", "_laws", "values", "rail_gap", "opposite", "opposite_patches", "gathered", "_file")
+
+    def __init__(self, ok: bool, laws=(), values=(0.0, 0.0, math.inf, math.inf, math.nan), rail_gap=None,
+                 opposite=(), opposite_patches=(), file=None):
+        self.ok, self._laws, self.values, self.rail_gap = ok, laws, values, rail_gap
+        self.opposite, self.opposite_patches, self._file = opposite, opposite_patches, file
+        self.gathered = {}
+
+    @property
+    def laws(self) -> tuple:
+        """Its candidates' TabulatedLaws (a loaded node's made now, on first use)."""
+        if self._laws is None:
+            self._laws = _file_laws(*self._file)
+        return self._laws
+
+    def columns(self):
+        """Its candidates as table_rails.NodeColumns (a loaded node's from the file's arrays)."""
+        if self._file is None:
+            return columns_of_laws(self.laws)
+        return _file_columns(*self._file)
 
 
 class ContactTable:
@@ -272,6 +292,10 @@ class ContactTable:
         self._computed = 0
         # (a copy: the kernels take the laws' arrays writeable, a mapped file's are not)
         self._law_approach = None if arrays is None else np.array(arrays["law_approach"], dtype=float)
+        # a mapped file's arrays as plain arrays over the same memory: slicing a np.memmap
+        # costs a Python-level __getitem__ and __array_finalize__ per slice
+        self._plain = None if arrays is None else {
+            k: v.view(np.ndarray) if isinstance(v, np.memmap) else v for k, v in arrays.items()}
 
     @property
     def is_lazy(self) -> bool:
@@ -539,7 +563,7 @@ class ContactTable:
             node = _node_of(self._model, rc)
             self._computed += 1
         else:
-            node = _decode(self.arrays, i * self.y_grid.size + j, self._law_approach)
+            node = _decode(self._plain, i * self.y_grid.size + j, self._law_approach)
         self._nodes[key] = node
         if len(self._nodes) > self.node_cache_size:
             self._nodes.popitem(last=False)
@@ -749,12 +773,17 @@ def _excess(va, vb, dx: float) -> float:
     return max(abs(vb[0] - va[0] - 0.5 * dx), abs(vb[1] - va[1] - dx))
 
 
-def _with_rail_gaps(laws, values) -> _Node:
+def _rail_gaps(pairs) -> dict:
+    """rail -> its smallest candidate gap, from (rail, gap) pairs."""
     rail_gap = {}
-    for lw in laws:
-        r, g = lw.candidate.rail, lw.candidate.gap_mm
+    for r, g in pairs:
         rail_gap[r] = min(g, rail_gap.get(r, math.inf))
-    return _Node(ok=True, laws=tuple(laws), values=tuple(float(v) for v in values), rail_gap=rail_gap)
+    return rail_gap
+
+
+def _with_rail_gaps(laws, values) -> _Node:
+    return _Node(ok=True, laws=tuple(laws), values=tuple(float(v) for v in values),
+                 rail_gap=_rail_gaps((lw.candidate.rail, lw.candidate.gap_mm) for lw in laws))
 
 
 class _Accumulator:
@@ -819,21 +848,38 @@ class _Accumulator:
 
 
 def _decode(arrays: dict, n: int, law_approach: np.ndarray) -> _Node:
-    """Node number n (row-major) of a dense table's arrays (as float64, in new arrays)."""
+    """Node number n (row-major) of a dense table's arrays: its part of them (slices; its
+    laws made on first use, :func:`_file_laws`)."""
     ns, ny = arrays["ok"].shape
     if not arrays["ok"][n // ny, n % ny]:
         return _Node(ok=False)
-    lo, hi = (int(k) for k in arrays["node_start"][n:n + 2])
-    values = arrays["cand_values"][lo:hi].tolist()
-    force23 = np.array(arrays["cand_force23"][lo:hi], dtype=float)
+    lo, hi = arrays["node_start"][n:n + 2].tolist()
+    rows = arrays["cand_values"][lo:hi].tolist()
     starts = arrays["patch_start"][lo:hi + 1].tolist()
-    patch = arrays["patch_log"][:, starts[0]:starts[-1]].tolist()
-    laws = []
-    for k, v in enumerate(values):
-        a, b = starts[k] - starts[0], starts[k + 1] - starts[0]
+    rail_gap = _rail_gaps((RAILS[int(r)], g) for r, g, *_ in rows)
+    file = (rows, arrays["cand_force23"][lo:hi], law_approach, arrays["patch_log"][:, starts[0]:starts[-1]],
+            [b - a for a, b in zip(starts, starts[1:])])
+    return _Node(ok=True, laws=None, values=tuple(arrays["node_values"][n // ny, n % ny].tolist()),
+                 rail_gap=rail_gap, file=file)
+
+
+def _file_columns(rows, force23, law_approach, patch, sizes) -> NodeColumns:
+    """A loaded node's candidates as NodeColumns: its part of the file's arrays (every patch
+    summary held over all approaches)."""
+    return NodeColumns(rail_names=RAILS, rows=rows, approach_mm=law_approach, force23=force23, patch=patch,
+                       patch_size=sizes, patch_held=[(0.0, math.inf)] * len(rows))
+
+
+def _file_laws(rows, force23, law_approach, patch, sizes) -> tuple:
+    """A loaded node's TabulatedLaws (as float64, in new arrays: the kernels take them writeable)."""
+    force23, patch = np.array(force23, dtype=float), patch.tolist()
+    laws, at = [], 0
+    for k, v in enumerate(rows):
+        b = at + sizes[k]
         laws.append(TabulatedLaw(TableCandidate(RAILS[int(v[0])], *v[1:]), law_approach, force23[k],
-                                 (patch[0][a:b], patch[1][a:b], patch[2][a:b])))
-    return _with_rail_gaps(laws, arrays["node_values"][n // ny, n % ny].tolist())
+                                 tuple(row[at:b] for row in patch)))
+        at = b
+    return tuple(laws)
 
 
 def _blend_rail(rail: str, corners, results) -> ContactResult | None:
