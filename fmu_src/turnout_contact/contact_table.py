@@ -328,17 +328,14 @@ class ContactTable:
     @classmethod
     def build(cls, model, s_grid, y_grid, progress=None) -> "ContactTable":
         """Tabulate ``model`` over the grid (m, mm). Nodes without equilibrium are flagged."""
-        s_grid, y_grid = _grids(s_grid, y_grid)
+        s_grid, y_grid = _bounded(*_grids(s_grid, y_grid))     # refused before any node is built
         return cls.from_rows(model, s_grid, y_grid, [node_rows(model, s_grid, y_grid, progress)])
 
     @classmethod
     def from_rows(cls, model, s_grid, y_grid, blocks) -> "ContactTable":
         """The table of ``model`` over the grid from its :func:`node_rows` blocks, in the order
         of ``s_grid`` (a build split over worker processes: build_fmu.py)."""
-        s_grid, y_grid = _grids(s_grid, y_grid)
-        if s_grid.size * y_grid.size > MAX_TABLE_NODES:
-            raise InputError("grid", f"{s_grid.size} x {y_grid.size}", f"{s_grid.size * y_grid.size} nodes, more "
-                             f"than {MAX_TABLE_NODES} (a coarser s or y step, or a smaller range)")
+        s_grid, y_grid = _bounded(*_grids(s_grid, y_grid))
         return cls(s_grid, y_grid, _Accumulator.joined(list(blocks), s_grid.size, y_grid.size), _meta(model))
 
     @classmethod
@@ -576,6 +573,14 @@ def _grids(s_grid, y_grid):
     y_grid = np.unique(np.asarray(y_grid, dtype=float))
     if s_grid.size < 2 or y_grid.size < 2:
         raise InputError("grid", f"{s_grid.size} x {y_grid.size}", "a table needs at least 2 values of s and of y")
+    return s_grid, y_grid
+
+
+def _bounded(s_grid, y_grid):
+    """The grid of a built (dense) table, refused beyond MAX_TABLE_NODES nodes."""
+    if s_grid.size * y_grid.size > MAX_TABLE_NODES:
+        raise InputError("grid", f"{s_grid.size} x {y_grid.size}", f"{s_grid.size * y_grid.size} nodes, more "
+                         f"than {MAX_TABLE_NODES} (a coarser s or y step, or a smaller range)")
     return s_grid, y_grid
 
 
