@@ -288,7 +288,10 @@ def _shown(value):
 
 @pytest.fixture(scope="module")
 def cycled(fmu):
-    r = run_here("cycles", fmu=fmu, n=200, warmup=50)   # caches and allocator settle in ~50 cycles
+    # caches, the allocator and the heap's high-water mark of the cyclic garbage between two full
+    # collections (about 4 MiB once, within 50-100 cycles; flat for 600 cycles after it, and flat
+    # from the first cycles when the collector runs every 5) settle in ~100 cycles
+    r = run_here("cycles", fmu=fmu, n=200, warmup=100)
     rss = r["rss_kib"]
     print(f"cycles: RSS {rss} KiB, growth {rss[-1] - rss[0]} KiB over {r['n']} cycles, {r['seconds']:.1f} s, "
           f"{r['slave_class_copies']} SwitchPanelContact classes alive after {r['instances']} instances")
