@@ -504,20 +504,27 @@ class SwitchPanelContact(Fmi2Slave):
                 values += _NO_RAIL
                 rail_sums.append(_NO_RAIL[:3])
                 continue
-            # the sums from 0 in the contacts' order (as sum()), the first highest pressure (as max())
-            normal = vertical = lateral = area = 0
-            p_max = None
-            for c in on_rail:
-                normal += c.normal_force_N
-                vertical += c.vertical_force_N
-                lateral += c.lateral_force_N
-                area += c.area_mm2
-                if p_max is None or c.max_pressure_MPa > p_max:
-                    p_max = c.max_pressure_MPa
+            if len(on_rail) == 1:       # (most steps: the sums, maximum and dominant of one contact)
+                dom = on_rail[0]
+                # 0.0 + x: the sum from 0 below (-0.0 becomes 0.0)
+                normal, vertical, lateral = 0.0 + dom.normal_force_N, 0.0 + dom.vertical_force_N, 0.0 + dom.lateral_force_N
+                area, p_max = 0.0 + dom.area_mm2, dom.max_pressure_MPa
+            else:
+                # the sums from 0 in the contacts' order (as sum()), the first highest pressure (as max())
+                normal = vertical = lateral = area = 0
+                p_max = None
+                for c in on_rail:
+                    normal += c.normal_force_N
+                    vertical += c.vertical_force_N
+                    lateral += c.lateral_force_N
+                    area += c.area_mm2
+                    if p_max is None or c.max_pressure_MPa > p_max:
+                        p_max = c.max_pressure_MPa
+                dom = dominant(on_rail)
             sums = (float(normal), float(vertical), float(lateral))
             values += sums
             values.append(True)
-            values += [float(v) * f for v, f in zip(_point_of(dominant(on_rail)), _POINT_FACTORS)]
+            values += [float(v) * f for v, f in zip(_point_of(dom), _POINT_FACTORS)]
             values += (float(p_max) * 1e6, float(area) * 1e-6)
             rail_sums.append(sums)
         values += (float(sol.stock_deflection_mm) * 1e-3, float(sol.approach_mm) * 1e-3, float(sol.roll_rad),

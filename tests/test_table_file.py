@@ -120,7 +120,7 @@ def test_a_file_of_format_5_is_refused_with_the_rebuild_advice(model, table, tmp
 def _packed(node):
     from turnout_contact.table_rails import NodeArrays
     got = NodeArrays(node, contact_table.RAILS)
-    return got.blob, got.data
+    return got.blob, got.data.tolist()
 
 
 def test_a_loaded_node_is_packed_from_the_file_as_from_its_laws(model, table, saved, monkeypatch):

@@ -164,7 +164,7 @@ class NodeArrays:
         self.blob = np.concatenate((np.array(rows, dtype=float).ravel(), *([col.approach_mm] * n),
                                     force23.ravel(), patch.ravel())).astype(float, copy=False)
         self.cand = self.blob[:n * K.N_COLUMNS].reshape(n, K.N_COLUMNS)
-        self.data = gaps + [0.0, n, n * m, patch.shape[1]] + [float(v) for v in node.values]
+        self.data = np.array(gaps + [0.0, n, n * m, patch.shape[1]] + [float(v) for v in node.values], dtype=float)
 
     @property
     def laws(self) -> list:
@@ -202,14 +202,13 @@ class TableCell:
         """The cell's arrays: its nodes' parts one after the other."""
         K = _kernels()
         parts = self._parts = [NodeArrays.of(node, self.rails) for node in self.nodes]
-        rows, at = [], 0
-        for p in parts:
-            row = list(p.data)
-            row[K.BASE] = at
-            rows.append(row)
-            at += p.blob.size
-        self._blob = np.concatenate([p.blob for p in parts])
-        self._data = np.array(rows)
+        blobs = [p.blob for p in parts]
+        self._blob = np.concatenate(blobs)
+        data = self._data = np.concatenate([p.data for p in parts]).reshape(len(parts), -1)
+        at = 0
+        for k in range(1, len(parts)):  # each part's start in the blob
+            at += blobs[k - 1].size
+            data[k, K.BASE] = at
 
     def _cover(self, rail: int, j: int) -> None:
         """Tabulate the patch summaries of the rail's candidates touching in grid step j a little
