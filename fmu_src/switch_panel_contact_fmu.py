@@ -258,6 +258,9 @@ _MODEL_PARAMS = _REAL_PARAMS + ("panel", "wheel_profile", "profile_unit", "solve
                                  "normal_model", "section_grid")
 #: the values of _MODEL_PARAMS, read in one call each step
 _model_params_of = operator.attrgetter(*_MODEL_PARAMS)
+#: the variables the rolling keywords come from, read in one call each step
+_ROLLING_VARS = ("forward_speed", "wheelset_angular_velocity", "lateral_velocity", "yaw_rate", "friction_coefficient")
+_rolling_of = operator.attrgetter(*_ROLLING_VARS)
 #: a Solution's dominant contact's values published (_POINT_MAP), read in one call, and their factors to SI
 _point_of = operator.attrgetter(*(attr for _, attr, _ in _POINT_MAP))
 _POINT_FACTORS = tuple(f for _, _, f in _POINT_MAP)
@@ -456,8 +459,7 @@ class SwitchPanelContact(Fmi2Slave):
 
     def _rolling_inputs(self) -> dict:
         """The solver's rolling keywords (none at forward_speed 0: the static solve)."""
-        names = ("forward_speed", "wheelset_angular_velocity", "lateral_velocity", "yaw_rate", "friction_coefficient")
-        v = {n: float(getattr(self, n)) for n in names}
+        v = dict(zip(_ROLLING_VARS, map(float, _rolling_of(self))))
         for n, x in v.items():
             if not math.isfinite(x):
                 raise _BadInput(f"{'parameter' if n == 'friction_coefficient' else 'input'} {n} = {x!r} is not finite")
