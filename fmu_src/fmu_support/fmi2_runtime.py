@@ -298,7 +298,11 @@ class Instance:
         """Run a slave method: its Python warnings go to the log (once each), an exception
         becomes fmi2Error with its message. Returns (ok, result)."""
         with warnings.catch_warnings(record=True) as caught:
-            warnings.simplefilter("always")
+            # only "always" (the host's filters are back on exit): on the emptied list
+            # simplefilter appends without first looking for a duplicate to remove (a raised
+            # ValueError each step, half a microsecond)
+            warnings.resetwarnings()
+            warnings.simplefilter("always", append=True)
             try:
                 result = method(*args)
                 ok = True
