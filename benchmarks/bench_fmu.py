@@ -93,6 +93,22 @@ def _extracted(fmu: str):
     return unz, md, vin, vout, vint, {v.name: v.valueReference for v in md.modelVariables}
 
 
+def _stepping(fmu: str, mode: int | None, name: str):
+    """``fmu`` extracted, instantiated and initialised in ``mode`` (None: the trivial FMU), ready
+    to step: the instance and the value references of its Real inputs and outputs and Integer outputs."""
+    from fmpy.fmi2 import FMU2Slave
+    unz, md, vin, vout, vint, by_name = _extracted(fmu)
+    f = FMU2Slave(guid=md.guid, unzipDirectory=unz, modelIdentifier=md.coSimulation.modelIdentifier,
+                  instanceName=name)
+    f.instantiate()
+    f.setupExperiment(startTime=0.0)
+    f.enterInitializationMode()
+    if mode is not None:
+        f.setInteger([by_name["solver_mode"]], [mode])
+    f.exitInitializationMode()
+    return f, vin, vout, vint
+
+
 def _timed_step(fmu_, vin, vout, vint, u, k: int, h: float) -> float:
     """One host step as timed everywhere here: setReal(inputs) + doStep + getReal + getInteger (s)."""
     t = time.perf_counter()
@@ -174,16 +190,7 @@ CALLS = ("setReal", "doStep", "getReal", "getInteger")
 def calls_child(fmu: str, mode: int | None, steps: int, trajectory: str) -> dict:
     """Each call of a host step timed on its own (this fresh process): the medians over the
     second pass of ``trajectory`` (a lazy table has built its nodes in the first)."""
-    from fmpy.fmi2 import FMU2Slave
-    unz, md, vin, vout, vint, by_name = _extracted(fmu)
-    f = FMU2Slave(guid=md.guid, unzipDirectory=unz, modelIdentifier=md.coSimulation.modelIdentifier,
-                  instanceName="calls")
-    f.instantiate()
-    f.setupExperiment(startTime=0.0)
-    f.enterInitializationMode()
-    if mode is not None:
-        f.setInteger([by_name["solver_mode"]], [mode])
-    f.exitInitializationMode()
+    f, vin, vout, vint = _stepping(fmu, mode, "calls")
     h = 1.0 / steps
     clock = time.perf_counter
     for _ in range(2):
@@ -448,16 +455,7 @@ def _init_rounds(fmu: Path | None, other: Path | None, rounds: int, trajectory: 
 def _lockstep_host(fmu: str, mode: int | None, steps: int, trajectory: str, conn) -> None:
     """A host process for ``--lockstep``: instantiates ``fmu`` (mode 0, or the trivial FMU for
     None) and steps it over the ranges of steps it is sent, answering each step's time."""
-    from fmpy.fmi2 import FMU2Slave
-    unz, md, vin, vout, vint, by_name = _extracted(fmu)
-    f = FMU2Slave(guid=md.guid, unzipDirectory=unz, modelIdentifier=md.coSimulation.modelIdentifier,
-                  instanceName="lockstep")
-    f.instantiate()
-    f.setupExperiment(startTime=0.0)
-    f.enterInitializationMode()
-    if mode is not None:
-        f.setInteger([by_name["solver_mode"]], [mode])
-    f.exitInitializationMode()
+    f, vin, vout, vint = _stepping(fmu, mode, "lockstep")
     conn.send("ready")
     h = 1.0 / steps
     while (job := conn.recv()) is not None:

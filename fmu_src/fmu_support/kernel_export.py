@@ -33,7 +33,6 @@ import shutil
 import subprocess
 import sys
 import sysconfig
-import tempfile
 import time
 from pathlib import Path
 
@@ -51,12 +50,8 @@ def ship(package: Path, solver_src: Path, section_grid: Path | None) -> str:
     cached = cache_dir() / _cache_key(solver_src, numba.__version__)
     if (cached / MANIFEST).is_file():
         return _copy(cached, package, f"from the cache ({cached})")
-    try:
-        cached.parent.mkdir(parents=True, exist_ok=True)
-        work = Path(tempfile.mkdtemp(dir=cached.parent, prefix=".build_"))
-    except OSError as e:            # no cache to write: compile for this build only
-        cached, work = None, Path(tempfile.mkdtemp(prefix="fmu_kernels_"))
-        note = f", not cached ({e})"
+    from fmu_support.build_cache import publish, work_folder
+    cached, work, note = work_folder(cached, "fmu_kernels_")
     try:
         t0 = time.perf_counter()
         steps = _compile(package, solver_src, section_grid, work)
@@ -64,10 +59,7 @@ def ship(package: Path, solver_src: Path, section_grid: Path | None) -> str:
             return f"WARNING: not compiled ({steps}), the FMU runs the numpy kernels"
         module = work / "module"
         if cached is not None:
-            try:
-                os.replace(module, cached)   # whole or not at all (another build may have won the race)
-            except OSError:
-                pass
+            publish(module, cached)
             module, note = cached, f", cached in {cached}"
         c = steps["compile"]
         return _copy(module, package,

@@ -23,7 +23,6 @@ import os
 import shutil
 import subprocess
 import sys
-import tempfile
 import time
 from pathlib import Path
 
@@ -40,6 +39,7 @@ def ship(stage: Path, solver_src: Path) -> str:
     resources being staged, with the compiled package ``stage/turnout_contact``), from the
     cache or built now; returns what happened, for the build output."""
     from turnout_contact.contact_table import SHIPPED_TABLE_NAME
+    from fmu_support.build_cache import publish, work_folder
     from fmu_support.kernel_export import cache_dir
     out = stage / SHIPPED_TABLE_NAME
     cached = cache_dir().parent / "fmu-tables" / f"{cache_key(solver_src)}.npz"
@@ -47,12 +47,7 @@ def ship(stage: Path, solver_src: Path) -> str:
         shutil.copy2(cached, out)
         os.utime(cached)            # recently used (the cache keeps the last CACHE_KEEP)
         return f"{out.name} ({out.stat().st_size / 1e6:.0f} MB) from the cache ({cached})"
-    try:
-        cached.parent.mkdir(parents=True, exist_ok=True)
-        work = Path(tempfile.mkdtemp(dir=cached.parent, prefix=".build_"))
-    except OSError as e:            # no cache to write: build for this build only
-        cached, work = None, Path(tempfile.mkdtemp(prefix="fmu_table_"))
-        note = f", not cached ({e})"
+    cached, work, note = work_folder(cached, "fmu_table_")
     try:
         t0 = time.perf_counter()
         built = work / SHIPPED_TABLE_NAME
@@ -64,10 +59,7 @@ def ship(stage: Path, solver_src: Path) -> str:
                     "tables along the run")
         report = json.loads(proc.stdout.strip().splitlines()[-1])
         if cached is not None:
-            try:
-                os.replace(built, cached)   # whole or not at all (another build may have won the race)
-            except OSError:
-                pass
+            publish(built, cached)
             built, note = cached, f", cached in {cached}"
             _prune(cached.parent)
         shutil.copy2(built, out)
