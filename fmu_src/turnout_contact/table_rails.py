@@ -32,7 +32,7 @@ from typing import NamedTuple
 import numpy as np
 
 from . import accel
-from .solution import ContactResult
+from .solution import ContactResult, dominant
 
 #: the compiled step (imported on first use: it imports this module's constants)
 _kernels = accel.lazy_module(".table_cell_kernels", __package__)
@@ -59,11 +59,11 @@ _PATCH_MARGIN = 1e-6
 
 
 def rail_row(contacts) -> list[float]:
-    """A rail's RAIL_ROW from its contacts at one node (all zero if it has none): the
-    dominant contact is the one with the largest normal force."""
+    """A rail's RAIL_ROW from its contacts at one node (all zero if it has none), its points
+    those of its dominant contact (``solution.dominant``)."""
     if not contacts:
         return [0.0] * len(RAIL_ROW)
-    dom = max(contacts, key=lambda c: c.normal_force_N)
+    dom = dominant(contacts)
     return ([sum(c.normal_force_N for c in contacts), sum(c.vertical_force_N for c in contacts),
              sum(c.lateral_force_N for c in contacts), max(c.max_pressure_MPa for c in contacts),
              sum(c.area_mm2 for c in contacts), 1.0] + [getattr(dom, f) for f in POINT_FIELDS])
